@@ -1,0 +1,15 @@
+//! `motus-nlp`: a sparse nonlinear programming interface and an SQP solver on it, with Clarabel
+//! solving each QP subproblem. Knows nothing of biomechanics (layer 1 of DESIGN.md).
+//!
+//! The entry point is `sqp::solve(&problem, &start, &settings, &mut |iteration| {...})`:
+//! problem data ([`Problem`]), settings ([`Settings`]), the start ([`Start`]) and the result
+//! ([`Solution`]) are separate types, as in Clarabel.
+
+pub mod ad;
+pub mod problem;
+pub mod settings;
+pub mod solution;
+
+pub use problem::Problem;
+pub use settings::{HessianMode, Settings, Start};
+pub use solution::{Iteration, KktResiduals, Solution, Status, Violation, ViolationKind};

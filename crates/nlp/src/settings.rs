@@ -1,0 +1,55 @@
+//! Solver settings, with defaults that suit the Motus models.
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
+/// How the Hessian of the Lagrangian is obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HessianMode {
+    /// The problem's exact Hessian, made positive definite where it is not.
+    Exact,
+    /// Damped BFGS (Powell) from gradient differences; the problem's Hessian is not called.
+    DampedBfgs,
+}
+
+/// Settings of the SQP solver.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Tolerance on the scaled primal, dual and complementarity residuals for `Optimal`.
+    pub tolerance: f64,
+    /// Looser tolerance for `Acceptable`.
+    pub acceptable_tolerance: f64,
+    pub max_iterations: usize,
+    /// Wall-clock limit in seconds (`None`: no limit).
+    pub time_limit_seconds: Option<f64>,
+    pub hessian: HessianMode,
+    /// Scale objective and constraints automatically from gradients at the start point.
+    pub automatic_scaling: bool,
+    /// Checked every iteration; when set the solve ends with `Status::Cancelled`.
+    pub cancel: Option<Arc<AtomicBool>>,
+    /// Print the iteration log to stderr.
+    pub verbose: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            tolerance: 1e-8,
+            acceptable_tolerance: 1e-6,
+            max_iterations: 500,
+            time_limit_seconds: None,
+            hessian: HessianMode::Exact,
+            automatic_scaling: true,
+            cancel: None,
+            verbose: false,
+        }
+    }
+}
+
+/// A starting point: variables and, for a warm start, multipliers from an earlier solve.
+#[derive(Debug, Clone, Default)]
+pub struct Start {
+    pub x: Vec<f64>,
+    pub constraint_multipliers: Option<Vec<f64>>,
+    pub bound_multipliers: Option<Vec<f64>>,
+}

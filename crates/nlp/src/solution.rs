@@ -1,0 +1,99 @@
+//! What a solve returns, and what it reports while it runs.
+
+/// How a solve ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// The scaled KKT residuals are below the tolerances.
+    Optimal,
+    /// The residuals are below the (looser) acceptable tolerances, not the strict ones.
+    Acceptable,
+    /// No feasible point was found; `x` is a point of (locally) minimal constraint violation.
+    Infeasible,
+    IterationLimit,
+    TimeLimit,
+    Cancelled,
+    /// The solver could not make progress (QP failure, non-finite values, line search failure).
+    NumericalFailure,
+}
+
+impl Status {
+    /// A stable lower-case name (`"optimal"`, `"iteration_limit"`, ...) for reports and JSON.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Status::Optimal => "optimal",
+            Status::Acceptable => "acceptable",
+            Status::Infeasible => "infeasible",
+            Status::IterationLimit => "iteration_limit",
+            Status::TimeLimit => "time_limit",
+            Status::Cancelled => "cancelled",
+            Status::NumericalFailure => "numerical_failure",
+        }
+    }
+
+    /// Whether `x` is a usable optimum (optimal or acceptable).
+    pub fn is_success(&self) -> bool {
+        matches!(self, Status::Optimal | Status::Acceptable)
+    }
+}
+
+/// One line of the iteration log, also handed to the progress callback.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Iteration {
+    pub iteration: usize,
+    pub objective: f64,
+    /// Largest (unscaled) violation of a constraint or bound.
+    pub primal_infeasibility: f64,
+    /// Largest (scaled) residual of the Lagrangian gradient.
+    pub dual_infeasibility: f64,
+    pub step_length: f64,
+    pub elapsed_seconds: f64,
+}
+
+/// Final KKT residuals (scaled as the termination test sees them).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct KktResiduals {
+    pub primal: f64,
+    pub dual: f64,
+    pub complementarity: f64,
+}
+
+impl KktResiduals {
+    /// The largest of the three residuals.
+    pub fn max(&self) -> f64 {
+        self.primal.max(self.dual).max(self.complementarity)
+    }
+}
+
+/// A constraint or bound that the final point violates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Violation {
+    /// `Constraint(i)` is row `i` of `g`, `Bound(j)` the bounds of variable `j`.
+    pub kind: ViolationKind,
+    /// Amount by which the bound is missed (positive).
+    pub amount: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ViolationKind {
+    Constraint(usize),
+    Bound(usize),
+}
+
+/// The result of a solve.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    pub status: Status,
+    pub x: Vec<f64>,
+    /// Multipliers of the constraints `g` (length `m`), sign convention: the Lagrangian is
+    /// `f + lambda' g + z' x`, so at a KKT point `grad f + J' lambda + z = 0`.
+    pub constraint_multipliers: Vec<f64>,
+    /// Multipliers of the variable bounds (length `n`), same convention.
+    pub bound_multipliers: Vec<f64>,
+    pub objective: f64,
+    pub kkt: KktResiduals,
+    pub iterations: usize,
+    pub seconds: f64,
+    pub log: Vec<Iteration>,
+    /// The most violated constraints and bounds at `x`, largest first (empty when feasible).
+    pub worst_violations: Vec<Violation>,
+}
