@@ -39,4 +39,30 @@ pub trait Problem {
     fn hessian_structure(&self) -> Vec<(usize, usize)>;
     /// The Hessian values in the order of [`Problem::hessian_structure`].
     fn hessian_values(&self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]);
+
+    /// Objective and constraints at the same point; override when one pass computes both.
+    fn objective_and_constraints(&self, x: &[f64], values: &mut [f64]) -> f64 {
+        self.constraints(x, values);
+        self.objective(x)
+    }
+
+    /// Gradient and Jacobian values at the same point; override when one pass computes both.
+    fn gradient_and_jacobian(&self, x: &[f64], gradient: &mut [f64], jacobian: &mut [f64]) {
+        self.gradient(x, gradient);
+        self.jacobian_values(x, jacobian);
+    }
+
+    /// A positive semidefinite modification of the Lagrangian Hessian, in the structure of
+    /// [`Problem::hessian_structure`], if the problem knows a better one than the solver's
+    /// generic diagonal shift (e.g. [`crate::ad::AutoDiff`] projects each element's block).
+    /// Returns `false` (the default) when not provided; `values` is then ignored.
+    fn convexified_hessian_values(
+        &self,
+        _x: &[f64],
+        _sigma: f64,
+        _lambda: &[f64],
+        _values: &mut [f64],
+    ) -> bool {
+        false
+    }
 }

@@ -96,4 +96,8 @@ pub struct Solution {
     pub log: Vec<Iteration>,
     /// The most violated constraints and bounds at `x`, largest first (empty when feasible).
     pub worst_violations: Vec<Violation>,
+    /// Why the solve ended, in words (empty for `Optimal`).
+    pub message: String,
+    /// Number of QP subproblems solved by Clarabel.
+    pub qp_solves: usize,
 }

@@ -1,0 +1,4 @@
+//! Test and benchmark problems, shared by the tests, `cargo bench` and `motus bench`.
+
+pub mod collocation;
+pub mod hs;

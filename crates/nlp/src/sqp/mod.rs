@@ -1,0 +1,15 @@
+//! The SQP solver: `solve(&problem, &start, &settings, &mut on_iteration)`.
+//!
+//! Modules follow the structure of Clarabel.rs: problem data and scaling ([`data`]), QP
+//! construction and solution ([`qp`]), the QP Hessian ([`hessian`]), globalization
+//! ([`merit`]), KKT residuals ([`residuals`]) and the loop that reads like the algorithm
+//! ([`solver`]).
+
+pub mod data;
+pub mod hessian;
+pub mod merit;
+pub mod qp;
+pub mod residuals;
+pub mod solver;
+
+pub use solver::{InputError, solve, validate};

@@ -1,0 +1,404 @@
+//! Construction of the QP subproblems and their solution by Clarabel.
+//!
+//! At an iterate `x` with (scaled) values `g`, gradient `c`, Jacobian `J` and convexified
+//! Lagrangian Hessian `H`, the SQP subproblem (Nocedal & Wright 2006, eq. 18.11) is
+//!
+//! ```text
+//!   minimize    1/2 d' (H + mu I) d + c' d
+//!   subject to  g_l - g <= J d <= g_u - g        equalities: zero cone
+//!               x_l - x <=  d  <= x_u - x        inequalities and bounds: nonnegative cone
+//! ```
+//!
+//! and its *elastic* form (Gill, Murray & Saunders 2005, SNOPT, sect. 1.4; the l1 QP of
+//! Fletcher's Sl1QP), always feasible, adds one slack `t_i >= 0` per row:
+//! `g_l - g - t <= J d <= g_u - g + t` with cost `rho * sum t`. With the objective gradient set
+//! to zero it becomes the *feasibility* QP used to steer the penalty and detect infeasibility.
+//!
+//! The sparsity of `P` and `A` is built once per form; each solve only refills the values.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+
+use super::data::is_finite_bound;
+
+pub(crate) const CONSTANT: usize = usize::MAX;
+
+#[derive(Clone, Copy, Debug)]
+enum Row {
+    Equality(usize),
+    Upper(usize),
+    Lower(usize),
+    BoundUpper(usize),
+    BoundLower(usize),
+    Slack(usize),
+}
+
+/// A CSC matrix whose structure is fixed and whose values are refilled from a source array.
+pub(crate) struct Pattern {
+    pub(crate) matrix: CscMatrix<f64>,
+    /// Constant part of the values (e.g. the `+-1` of bound rows).
+    base: Vec<f64>,
+    /// `(source index, position, sign)`: `nzval[position] += sign * source[index]`.
+    map: Vec<(usize, usize, f64)>,
+}
+
+impl Pattern {
+    /// `entries`: `(row, col, source, sign)`; `source == CONSTANT` means the value `sign`.
+    pub(crate) fn build(
+        nrows: usize,
+        ncols: usize,
+        mut entries: Vec<(usize, usize, usize, f64)>,
+    ) -> Self {
+        entries.sort_by_key(|e| (e.1, e.0));
+        let mut colptr = vec![0usize; ncols + 1];
+        let mut rowval = Vec::with_capacity(entries.len());
+        let mut base = Vec::with_capacity(entries.len());
+        let mut map = Vec::with_capacity(entries.len());
+        let mut last: Option<(usize, usize)> = None;
+        for &(r, c, src, sign) in &entries {
+            if last != Some((r, c)) {
+                rowval.push(r);
+                base.push(0.0);
+                colptr[c + 1] += 1;
+                last = Some((r, c));
+            }
+            let pos = rowval.len() - 1;
+            if src == CONSTANT {
+                base[pos] += sign;
+            } else {
+                map.push((src, pos, sign));
+            }
+        }
+        for c in 0..ncols {
+            colptr[c + 1] += colptr[c];
+        }
+        let nz = rowval.len();
+        let matrix = CscMatrix::new(nrows, ncols, colptr, rowval, vec![0.0; nz]);
+        Pattern { matrix, base, map }
+    }
+
+    pub(crate) fn fill(&mut self, source: &[f64]) {
+        self.matrix.nzval.copy_from_slice(&self.base);
+        for &(src, pos, sign) in &self.map {
+            self.matrix.nzval[pos] += sign * source[src];
+        }
+    }
+
+    pub(crate) fn position(&self, row: usize, col: usize) -> usize {
+        let m = &self.matrix;
+        (m.colptr[col]..m.colptr[col + 1])
+            .find(|&p| m.rowval[p] == row)
+            .expect("entry in pattern")
+    }
+}
+
+/// One form (normal or elastic) of the QP: row layout, cones and matrix patterns.
+struct Form {
+    num_qp_vars: usize,
+    rows: Vec<Row>,
+    cones: Vec<SupportedConeT<f64>>,
+    a: Pattern,
+    p: Pattern,
+    p_diag: Vec<usize>,
+}
+
+/// Everything a QP solve needs at the current iterate (all scaled).
+pub struct QpInput<'a> {
+    pub x: &'a [f64],
+    /// Constraint values the linearization is taken around (`g(x)`, or the shifted values of a
+    /// second-order correction).
+    pub g: &'a [f64],
+    pub grad: &'a [f64],
+    pub jac: &'a [f64],
+    /// Hessian values in the builder's Hessian structure (already positive semidefinite).
+    pub hess: &'a [f64],
+    /// Proximal term `mu` added to the diagonal.
+    pub prox: f64,
+    /// Interior-point tolerance for Clarabel (gap and feasibility).
+    pub tolerance: f64,
+    pub time_limit: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum QpStatus {
+    Solved,
+    Infeasible,
+    Unbounded,
+    Failed,
+}
+
+/// The solution of one QP, multipliers in the NLP sign convention (`grad + J' lambda + z = 0`).
+#[derive(Debug, Clone)]
+pub struct QpOutput {
+    pub status: QpStatus,
+    pub d: Vec<f64>,
+    pub lambda: Vec<f64>,
+    pub z: Vec<f64>,
+    /// Elastic slacks (empty for the normal form).
+    pub t: Vec<f64>,
+    pub iterations: u32,
+}
+
+/// Builds and solves the QP subproblems of one NLP.
+pub struct QpBuilder {
+    n: usize,
+    m: usize,
+    normal: Form,
+    elastic: Option<Form>,
+    x_lower: Vec<f64>,
+    x_upper: Vec<f64>,
+    g_lower: Vec<f64>,
+    g_upper: Vec<f64>,
+    jac_rows: Vec<usize>,
+    jac_cols: Vec<usize>,
+    hess_rows: Vec<usize>,
+    hess_cols: Vec<usize>,
+    pub solves: usize,
+    pub interior_point_iterations: usize,
+}
+
+impl QpBuilder {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        x_lower: &[f64],
+        x_upper: &[f64],
+        g_lower: &[f64],
+        g_upper: &[f64],
+        jac_rows: &[usize],
+        jac_cols: &[usize],
+        hess_rows: &[usize],
+        hess_cols: &[usize],
+    ) -> Self {
+        let mut b = QpBuilder {
+            n: x_lower.len(),
+            m: g_lower.len(),
+            normal: Form {
+                num_qp_vars: 0,
+                rows: vec![],
+                cones: vec![],
+                a: Pattern::build(0, 0, vec![]),
+                p: Pattern::build(0, 0, vec![]),
+                p_diag: vec![],
+            },
+            elastic: None,
+            x_lower: x_lower.to_vec(),
+            x_upper: x_upper.to_vec(),
+            g_lower: g_lower.to_vec(),
+            g_upper: g_upper.to_vec(),
+            jac_rows: jac_rows.to_vec(),
+            jac_cols: jac_cols.to_vec(),
+            hess_rows: hess_rows.to_vec(),
+            hess_cols: hess_cols.to_vec(),
+            solves: 0,
+            interior_point_iterations: 0,
+        };
+        b.normal = b.build_form(false);
+        b
+    }
+
+    fn build_form(&self, elastic: bool) -> Form {
+        let (n, m) = (self.n, self.m);
+        let mut rows = Vec::new();
+        if !elastic {
+            for i in 0..m {
+                if self.g_lower[i] == self.g_upper[i] && is_finite_bound(self.g_lower[i]) {
+                    rows.push(Row::Equality(i));
+                }
+            }
+        }
+        let n_eq = rows.len();
+        for i in 0..m {
+            let eq = self.g_lower[i] == self.g_upper[i];
+            if eq && !elastic {
+                continue;
+            }
+            if is_finite_bound(self.g_upper[i]) {
+                rows.push(Row::Upper(i));
+            }
+            if is_finite_bound(self.g_lower[i]) {
+                rows.push(Row::Lower(i));
+            }
+        }
+        for j in 0..n {
+            if is_finite_bound(self.x_upper[j]) {
+                rows.push(Row::BoundUpper(j));
+            }
+            if is_finite_bound(self.x_lower[j]) {
+                rows.push(Row::BoundLower(j));
+            }
+        }
+        if elastic {
+            for i in 0..m {
+                rows.push(Row::Slack(i));
+            }
+        }
+        // Which A rows each constraint row i maps to, with sign.
+        let mut row_of: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
+        let mut entries = Vec::new();
+        for (r, row) in rows.iter().enumerate() {
+            match *row {
+                Row::Equality(i) | Row::Upper(i) => {
+                    row_of[i].push((r, 1.0));
+                    if elastic {
+                        entries.push((r, n + i, CONSTANT, -1.0));
+                    }
+                }
+                Row::Lower(i) => {
+                    row_of[i].push((r, -1.0));
+                    if elastic {
+                        entries.push((r, n + i, CONSTANT, -1.0));
+                    }
+                }
+                Row::BoundUpper(j) => entries.push((r, j, CONSTANT, 1.0)),
+                Row::BoundLower(j) => entries.push((r, j, CONSTANT, -1.0)),
+                Row::Slack(i) => entries.push((r, n + i, CONSTANT, -1.0)),
+            }
+        }
+        for k in 0..self.jac_rows.len() {
+            for &(r, sign) in &row_of[self.jac_rows[k]] {
+                entries.push((r, self.jac_cols[k], k, sign));
+            }
+        }
+        let num_qp_vars = if elastic { n + m } else { n };
+        let a = Pattern::build(rows.len(), num_qp_vars, entries);
+        let mut p_entries: Vec<(usize, usize, usize, f64)> = (0..self.hess_rows.len())
+            .map(|k| (self.hess_cols[k], self.hess_rows[k], k, 1.0))
+            .collect();
+        for j in 0..n {
+            p_entries.push((j, j, CONSTANT, 0.0));
+        }
+        let p = Pattern::build(num_qp_vars, num_qp_vars, p_entries);
+        let p_diag = (0..n).map(|j| p.position(j, j)).collect();
+        let mut cones = Vec::new();
+        if n_eq > 0 {
+            cones.push(SupportedConeT::ZeroConeT(n_eq));
+        }
+        if rows.len() > n_eq {
+            cones.push(SupportedConeT::NonnegativeConeT(rows.len() - n_eq));
+        }
+        Form {
+            num_qp_vars,
+            rows,
+            cones,
+            a,
+            p,
+            p_diag,
+        }
+    }
+
+    /// Solves the normal QP (`rho == None`), the elastic QP with penalty `rho`, or, with
+    /// `feasibility`, the elastic QP without the objective gradient.
+    pub fn solve(&mut self, input: &QpInput, rho: Option<f64>, feasibility: bool) -> QpOutput {
+        let (n, m) = (self.n, self.m);
+        if rho.is_some() && self.elastic.is_none() {
+            self.elastic = Some(self.build_form(true));
+        }
+        let (gl, gu, xl, xu) = (&self.g_lower, &self.g_upper, &self.x_lower, &self.x_upper);
+        let form = if rho.is_some() {
+            self.elastic.as_mut().unwrap()
+        } else {
+            &mut self.normal
+        };
+        form.a.fill(input.jac);
+        form.p.fill(input.hess);
+        for &pos in &form.p_diag {
+            form.p.matrix.nzval[pos] += input.prox;
+        }
+        let mut q = vec![0.0; form.num_qp_vars];
+        if !feasibility {
+            q[..n].copy_from_slice(input.grad);
+        }
+        if let Some(rho) = rho {
+            q[n..].fill(rho);
+        }
+        let b: Vec<f64> = form
+            .rows
+            .iter()
+            .map(|row| match *row {
+                Row::Equality(i) => gl[i] - input.g[i],
+                Row::Upper(i) => gu[i] - input.g[i],
+                Row::Lower(i) => input.g[i] - gl[i],
+                Row::BoundUpper(j) => xu[j] - input.x[j],
+                Row::BoundLower(j) => input.x[j] - xl[j],
+                Row::Slack(_) => 0.0,
+            })
+            .collect();
+        let tol = input.tolerance;
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .tol_gap_abs(tol)
+            .tol_gap_rel(tol)
+            .tol_feas(tol)
+            .max_iter(200)
+            .time_limit(input.time_limit.max(1e-3))
+            .presolve_enable(false)
+            .build()
+            .expect("valid Clarabel settings");
+        self.solves += 1;
+        let failed = |status| QpOutput {
+            status,
+            d: vec![0.0; n],
+            lambda: vec![0.0; m],
+            z: vec![0.0; n],
+            t: vec![],
+            iterations: 0,
+        };
+        let mut solver = match DefaultSolver::new(
+            &form.p.matrix,
+            &q,
+            &form.a.matrix,
+            &b,
+            &form.cones,
+            settings,
+        ) {
+            Ok(s) => s,
+            Err(_) => return failed(QpStatus::Failed),
+        };
+        solver.solve();
+        let sol = &solver.solution;
+        self.interior_point_iterations += sol.iterations as usize;
+        let status = match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => QpStatus::Solved,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                QpStatus::Infeasible
+            }
+            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+                QpStatus::Unbounded
+            }
+            _ => QpStatus::Failed,
+        };
+        if status != QpStatus::Solved {
+            let mut out = failed(status);
+            out.iterations = sol.iterations;
+            return out;
+        }
+        let mut lambda = vec![0.0; m];
+        let mut z = vec![0.0; n];
+        for (r, row) in form.rows.iter().enumerate() {
+            let y = sol.z[r];
+            match *row {
+                Row::Equality(i) | Row::Upper(i) => lambda[i] += y,
+                Row::Lower(i) => lambda[i] -= y,
+                Row::BoundUpper(j) => z[j] += y,
+                Row::BoundLower(j) => z[j] -= y,
+                Row::Slack(_) => {}
+            }
+        }
+        let d = sol.x[..n].to_vec();
+        let t = if rho.is_some() {
+            sol.x[n..].iter().map(|v| v.max(0.0)).collect()
+        } else {
+            vec![]
+        };
+        QpOutput {
+            status,
+            d,
+            lambda,
+            z,
+            t,
+            iterations: sol.iterations,
+        }
+    }
+}

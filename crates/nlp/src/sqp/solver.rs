@@ -1,0 +1,611 @@
+//! The SQP iteration (Nocedal & Wright 2006, Algorithm 18.3, with the elastic mode of SNOPT,
+//! Gill, Murray & Saunders 2005):
+//!
+//! ```text
+//! scale the problem at x0; evaluate f, g and derivatives
+//! repeat
+//!     compute the scaled KKT residuals; stop if below tolerance (or a limit is hit)
+//!     H <- convexified Lagrangian Hessian (or damped BFGS)
+//!     d, lambda_qp <- QP(x, H)                       (elastic QP if inconsistent)
+//!     nu <- max(nu, 1.1 ||lambda_qp||)               (l1 merit penalty)
+//!     alpha <- backtracking Armijo search on phi = f + nu ||viol||_1,
+//!              trying a second-order correction if the full step is rejected
+//!     x <- x + alpha d;  lambda <- lambda + alpha (lambda_qp - lambda)
+//! ```
+
+use std::time::Instant;
+
+use super::data::{Point, ScaledProblem, is_finite_bound};
+use super::hessian::{HessianState, MAX_BFGS_VARIABLES};
+use super::merit::{ARMIJO, directional_derivative, merit, update_penalty};
+use super::qp::{QpBuilder, QpInput, QpOutput, QpStatus};
+use super::residuals::{kkt, worst_violations};
+use crate::problem::Problem;
+use crate::settings::{HessianMode, Settings, Start};
+use crate::solution::{Iteration, KktResiduals, Solution, Status};
+
+/// Invalid input to [`solve`]: names the field and the limit it breaks.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {reason}")]
+pub struct InputError {
+    pub field: String,
+    pub reason: String,
+}
+
+fn input_error(field: impl Into<String>, reason: impl Into<String>) -> InputError {
+    InputError {
+        field: field.into(),
+        reason: reason.into(),
+    }
+}
+
+/// Checks problem dimensions and structure, the start and the settings.
+pub fn validate<P: Problem + ?Sized>(
+    problem: &P,
+    start: &Start,
+    settings: &Settings,
+) -> Result<(), InputError> {
+    let (n, m) = (problem.num_variables(), problem.num_constraints());
+    if start.x.len() != n {
+        return Err(input_error(
+            "start.x",
+            format!(
+                "has length {}, the problem has {n} variables",
+                start.x.len()
+            ),
+        ));
+    }
+    if let Some(j) = start.x.iter().position(|v| !v.is_finite()) {
+        return Err(input_error(format!("start.x[{j}]"), "must be finite"));
+    }
+    if let Some(l) = &start.constraint_multipliers {
+        if l.len() != m {
+            return Err(input_error(
+                "start.constraint_multipliers",
+                format!("has length {}, expected {m}", l.len()),
+            ));
+        }
+        if l.iter().any(|v| !v.is_finite()) {
+            return Err(input_error(
+                "start.constraint_multipliers",
+                "must be finite",
+            ));
+        }
+    }
+    if let Some(z) = &start.bound_multipliers {
+        if z.len() != n {
+            return Err(input_error(
+                "start.bound_multipliers",
+                format!("has length {}, expected {n}", z.len()),
+            ));
+        }
+        if z.iter().any(|v| !v.is_finite()) {
+            return Err(input_error("start.bound_multipliers", "must be finite"));
+        }
+    }
+    let (mut xl, mut xu) = (vec![0.0; n], vec![0.0; n]);
+    problem.variable_bounds(&mut xl, &mut xu);
+    for j in 0..n {
+        if xl[j].is_nan() || xu[j].is_nan() || xl[j] > xu[j] {
+            return Err(input_error(
+                format!("variable bounds [{j}]"),
+                format!("lower {} must be <= upper {}", xl[j], xu[j]),
+            ));
+        }
+    }
+    let (mut gl, mut gu) = (vec![0.0; m], vec![0.0; m]);
+    problem.constraint_bounds(&mut gl, &mut gu);
+    for i in 0..m {
+        if gl[i].is_nan() || gu[i].is_nan() || gl[i] > gu[i] {
+            return Err(input_error(
+                format!("constraint bounds [{i}]"),
+                format!("lower {} must be <= upper {}", gl[i], gu[i]),
+            ));
+        }
+    }
+    for (k, (r, c)) in problem.jacobian_structure().into_iter().enumerate() {
+        if r >= m || c >= n {
+            return Err(input_error(
+                format!("jacobian_structure[{k}]"),
+                format!("({r}, {c}) outside {m} x {n}"),
+            ));
+        }
+    }
+    for (k, (r, c)) in problem.hessian_structure().into_iter().enumerate() {
+        if r >= n || c > r {
+            return Err(input_error(
+                format!("hessian_structure[{k}]"),
+                format!("({r}, {c}) must satisfy col <= row < {n}"),
+            ));
+        }
+    }
+    if !(settings.tolerance > 0.0) {
+        return Err(input_error("settings.tolerance", "must be > 0"));
+    }
+    if !(settings.acceptable_tolerance >= settings.tolerance) {
+        return Err(input_error(
+            "settings.acceptable_tolerance",
+            "must be >= settings.tolerance",
+        ));
+    }
+    if let Some(t) = settings.time_limit_seconds
+        && !(t > 0.0)
+    {
+        return Err(input_error("settings.time_limit_seconds", "must be > 0"));
+    }
+    if settings.hessian == HessianMode::DampedBfgs && n > MAX_BFGS_VARIABLES {
+        return Err(input_error(
+            "settings.hessian",
+            format!(
+                "DampedBfgs is dense; at most {MAX_BFGS_VARIABLES} variables, the problem has {n}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Linearized l1 violation `||viol(g + J d)||_1` (scaled).
+fn linearized_violation<P: Problem + ?Sized>(
+    sp: &ScaledProblem<P>,
+    g: &[f64],
+    jac: &[f64],
+    d: &[f64],
+) -> f64 {
+    let mut jd = vec![0.0; sp.m];
+    sp.jac_mul(jac, d, &mut jd);
+    (0..sp.m).map(|i| sp.row_violation(i, g[i] + jd[i])).sum()
+}
+
+/// Solves the nonlinear program from `start`, calling `on_iteration` once per iteration.
+///
+/// Invalid input (see [`validate`]) ends at once with `Status::NumericalFailure` and the
+/// reason in [`Solution::message`]. The start point is projected into the variable bounds: the
+/// QP keeps every later iterate inside them.
+pub fn solve<P: Problem + ?Sized>(
+    problem: &P,
+    start: &Start,
+    settings: &Settings,
+    on_iteration: &mut dyn FnMut(&Iteration),
+) -> Solution {
+    let clock = Instant::now();
+    let n = problem.num_variables();
+    let m = problem.num_constraints();
+    if let Err(e) = validate(problem, start, settings) {
+        return Solution {
+            status: Status::NumericalFailure,
+            x: start.x.clone(),
+            constraint_multipliers: vec![0.0; m],
+            bound_multipliers: vec![0.0; n],
+            objective: f64::NAN,
+            kkt: KktResiduals::default(),
+            iterations: 0,
+            seconds: clock.elapsed().as_secs_f64(),
+            log: vec![],
+            worst_violations: vec![],
+            message: format!("invalid input: {e}"),
+            qp_solves: 0,
+        };
+    }
+    let mut sp = ScaledProblem::new(problem);
+    let x0: Vec<f64> = (0..n)
+        .map(|j| {
+            let mut v = start.x[j];
+            if is_finite_bound(sp.x_lower[j]) {
+                v = v.max(sp.x_lower[j]);
+            }
+            if is_finite_bound(sp.x_upper[j]) {
+                v = v.min(sp.x_upper[j]);
+            }
+            v
+        })
+        .collect();
+    if settings.automatic_scaling {
+        sp.choose_scaling(&x0);
+    }
+    let mut solver = Sqp::new(&sp, settings, x0, start);
+    let (status, message) = solver.run(settings, &clock, on_iteration);
+    solver.finish(status, message, settings, &clock)
+}
+
+/// State of one SQP solve.
+struct Sqp<'s, 'p, P: Problem + ?Sized> {
+    sp: &'s ScaledProblem<'p, P>,
+    point: Point,
+    lambda: Vec<f64>,
+    z: Vec<f64>,
+    qp: QpBuilder,
+    hessian: HessianState,
+    nu: f64,
+    elastic: bool,
+    rho: f64,
+    residuals: KktResiduals,
+    log: Vec<Iteration>,
+    iteration: usize,
+    last_step: f64,
+}
+
+impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
+    fn new(sp: &'s ScaledProblem<'p, P>, settings: &Settings, x0: Vec<f64>, start: &Start) -> Self {
+        let hessian = HessianState::new(sp, settings.hessian);
+        let qp = QpBuilder::new(
+            &sp.x_lower,
+            &sp.x_upper,
+            &sp.g_lower,
+            &sp.g_upper,
+            &sp.jac_rows,
+            &sp.jac_cols,
+            &hessian.rows,
+            &hessian.cols,
+        );
+        let mut point = sp.new_point(x0);
+        sp.eval_values(&mut point);
+        sp.eval_derivatives(&mut point);
+        let lambda = match &start.constraint_multipliers {
+            Some(l) => sp.scale_lambda(l),
+            None => vec![0.0; sp.m],
+        };
+        let z = match &start.bound_multipliers {
+            Some(z) => z.iter().map(|v| v * sp.objective_scale).collect(),
+            None => vec![0.0; sp.n],
+        };
+        let nu = update_penalty(1.0, inf_norm(&lambda));
+        Sqp {
+            sp,
+            point,
+            lambda,
+            z,
+            qp,
+            hessian,
+            nu,
+            elastic: false,
+            rho: 1.0,
+            residuals: KktResiduals::default(),
+            log: Vec::new(),
+            iteration: 0,
+            last_step: 0.0,
+        }
+    }
+
+    fn run(
+        &mut self,
+        settings: &Settings,
+        clock: &Instant,
+        on_iteration: &mut dyn FnMut(&Iteration),
+    ) -> (Status, String) {
+        let sp = self.sp;
+        let mut stalls = 0;
+        loop {
+            if !self.point.f.is_finite() || self.point.g.iter().any(|v| !v.is_finite()) {
+                return (
+                    Status::NumericalFailure,
+                    "objective or constraints not finite at the iterate".into(),
+                );
+            }
+            self.residuals = kkt(sp, &self.point, &self.lambda, &self.z);
+            self.report(clock, settings, on_iteration);
+            if self.residuals.max() <= settings.tolerance {
+                return (Status::Optimal, String::new());
+            }
+            if let Some(c) = &settings.cancel
+                && c.load(std::sync::atomic::Ordering::Relaxed)
+            {
+                return (Status::Cancelled, "cancelled by the caller".into());
+            }
+            let elapsed = clock.elapsed().as_secs_f64();
+            if let Some(t) = settings.time_limit_seconds
+                && elapsed >= t
+            {
+                return (Status::TimeLimit, format!("time limit of {t} s reached"));
+            }
+            if self.iteration >= settings.max_iterations {
+                return (
+                    Status::IterationLimit,
+                    format!("iteration limit of {} reached", settings.max_iterations),
+                );
+            }
+            let time_left = settings.time_limit_seconds.map_or(1e6, |t| t - elapsed);
+            self.iteration += 1;
+
+            self.hessian.update(sp, &self.point.x, &self.lambda);
+            let theta = sp.violation_l1(&self.point.g);
+            let step = match self.subproblem(settings, theta, time_left) {
+                Ok(step) => step,
+                Err(outcome) => return outcome,
+            };
+            let d_norm = inf_norm(&step.d);
+            if d_norm <= 1e-14 * (1.0 + inf_norm(&self.point.x)) {
+                // x solves its own QP: it is a KKT point with the QP multipliers, unless the
+                // multipliers are inaccurate. Take them and re-test.
+                self.lambda = step.lambda.clone();
+                self.z = step.z.clone();
+                self.last_step = 0.0;
+                stalls += 1;
+                if stalls > 2 {
+                    return (
+                        Status::NumericalFailure,
+                        "the QP step is zero but the KKT test fails".into(),
+                    );
+                }
+                continue;
+            }
+            stalls = 0;
+            match self.line_search(settings, &step, theta, time_left) {
+                Some(alpha) => self.last_step = alpha,
+                None => {
+                    return (
+                        Status::NumericalFailure,
+                        "line search failed to reduce the merit function".into(),
+                    );
+                }
+            }
+        }
+    }
+
+    /// The QP step at the current iterate: normal QP, elastic QP when that is inconsistent.
+    fn subproblem(
+        &mut self,
+        settings: &Settings,
+        theta: f64,
+        time_left: f64,
+    ) -> Result<QpOutput, (Status, String)> {
+        let sp = self.sp;
+        let tol = self.qp_tolerance(settings);
+        let mut prox = 1e-8 + self.hessian.extra_diagonal;
+        if !self.elastic {
+            for _ in 0..4 {
+                let out = self.solve_qp(&self.point.g.clone(), prox, tol, time_left, None, false);
+                match out.status {
+                    QpStatus::Solved => {
+                        self.nu = update_penalty(self.nu, inf_norm(&out.lambda));
+                        return Ok(out);
+                    }
+                    QpStatus::Unbounded => prox = prox * 1e3 + 1e-6,
+                    QpStatus::Infeasible | QpStatus::Failed => break,
+                }
+            }
+            self.elastic = true;
+            self.rho = self.nu.max(10.0 * inf_norm(&self.lambda)).max(1.0);
+        }
+        // Elastic mode with Byrd-Nocedal-Waltz steering of the penalty: the step must achieve
+        // a fair share of the linearized violation reduction that is possible at all.
+        let g = self.point.g.clone();
+        let feas = self.solve_qp(&g, prox, tol, time_left, Some(1.0), true);
+        if feas.status != QpStatus::Solved {
+            return Err((
+                Status::NumericalFailure,
+                format!("feasibility QP failed ({:?})", feas.status),
+            ));
+        }
+        let theta_feas = linearized_violation(sp, &g, &self.point.jac, &feas.d);
+        let possible = theta - theta_feas;
+        if theta > settings.tolerance && possible <= settings.tolerance * theta.max(1.0) {
+            return Err((
+                Status::Infeasible,
+                "no feasible point: the constraint violation is locally minimal".into(),
+            ));
+        }
+        let mut out = feas.clone();
+        for _ in 0..6 {
+            let e = self.solve_qp(&g, prox, tol, time_left, Some(self.rho), false);
+            if e.status != QpStatus::Solved {
+                break;
+            }
+            let achieved = theta - linearized_violation(sp, &g, &self.point.jac, &e.d);
+            out = e;
+            if achieved >= 0.1 * possible || possible <= 0.0 {
+                break;
+            }
+            self.rho *= 10.0;
+        }
+        self.nu = self.nu.max(self.rho);
+        if theta <= settings.tolerance {
+            // Feasible again: leave elastic mode.
+            self.elastic = false;
+        }
+        Ok(out)
+    }
+
+    fn qp_tolerance(&self, settings: &Settings) -> f64 {
+        (0.1 * settings.tolerance).clamp(1e-10, 1e-8)
+    }
+
+    fn solve_qp(
+        &mut self,
+        g: &[f64],
+        prox: f64,
+        tol: f64,
+        time_left: f64,
+        rho: Option<f64>,
+        feasibility: bool,
+    ) -> QpOutput {
+        let input = QpInput {
+            x: &self.point.x,
+            g,
+            grad: &self.point.grad,
+            jac: &self.point.jac,
+            hess: &self.hessian.values,
+            prox,
+            tolerance: tol,
+            time_limit: time_left,
+        };
+        self.qp.solve(&input, rho, feasibility)
+    }
+
+    /// Backtracking Armijo search on the l1 merit function with one second-order correction.
+    /// Returns the accepted step length, or `None` if no acceptable step was found.
+    fn line_search(
+        &mut self,
+        settings: &Settings,
+        step: &QpOutput,
+        theta: f64,
+        time_left: f64,
+    ) -> Option<f64> {
+        let sp = self.sp;
+        let nu = self.nu;
+        let x = self.point.x.clone();
+        let theta_lin = linearized_violation(sp, &self.point.g, &self.point.jac, &step.d);
+        let dd = directional_derivative(dot(&self.point.grad, &step.d), nu, theta, theta_lin);
+        let dd = dd.min(-1e-16);
+        let phi0 = merit(self.point.f, theta, nu);
+        let mut trial = sp.new_point(x.clone());
+        let mut alpha = 1.0;
+        let mut tried_soc = false;
+        let old_grad_lag = if settings.hessian == HessianMode::DampedBfgs {
+            Some(self.lagrangian_gradient(&step.lambda, &step.z))
+        } else {
+            None
+        };
+        for _ in 0..60 {
+            for j in 0..sp.n {
+                trial.x[j] = x[j] + alpha * step.d[j];
+            }
+            sp.eval_values(&mut trial);
+            let theta_t = sp.violation_l1(&trial.g);
+            let phi = merit(trial.f, theta_t, nu);
+            if phi.is_finite() && phi <= phi0 + ARMIJO * alpha * dd {
+                self.accept(trial, step, alpha, old_grad_lag, &x);
+                return Some(alpha);
+            }
+            if alpha == 1.0 && !tried_soc && theta_t > 0.0 && phi.is_finite() {
+                tried_soc = true;
+                // Second-order correction (N&W eq. 18.51): re-solve the QP with the constraints
+                // linearized around the values at x + d, i.e. g <- g(x + d) - J d.
+                let mut jd = vec![0.0; sp.m];
+                sp.jac_mul(&self.point.jac, &step.d, &mut jd);
+                let shifted: Vec<f64> = (0..sp.m).map(|i| trial.g[i] - jd[i]).collect();
+                let prox = 1e-8 + self.hessian.extra_diagonal;
+                let tol = self.qp_tolerance(settings);
+                let rho = if self.elastic { Some(self.rho) } else { None };
+                let soc = self.solve_qp(&shifted, prox, tol, time_left, rho, false);
+                if soc.status == QpStatus::Solved {
+                    let mut t2 = sp.new_point(x.iter().zip(&soc.d).map(|(a, b)| a + b).collect());
+                    sp.eval_values(&mut t2);
+                    let phi2 = merit(t2.f, sp.violation_l1(&t2.g), nu);
+                    if phi2.is_finite() && phi2 <= phi0 + ARMIJO * dd {
+                        self.accept(t2, &soc, 1.0, old_grad_lag, &x);
+                        return Some(1.0);
+                    }
+                }
+            }
+            alpha *= 0.5;
+            if alpha * inf_norm(&step.d) < 1e-16 * (1.0 + inf_norm(&x)) {
+                break;
+            }
+        }
+        None
+    }
+
+    fn lagrangian_gradient(&self, lambda: &[f64], z: &[f64]) -> Vec<f64> {
+        let mut r = self.point.grad.clone();
+        self.sp.jac_t_mul_add(&self.point.jac, lambda, &mut r);
+        for j in 0..self.sp.n {
+            r[j] += z[j];
+        }
+        r
+    }
+
+    fn accept(
+        &mut self,
+        mut trial: Point,
+        step: &QpOutput,
+        alpha: f64,
+        old_grad_lag: Option<Vec<f64>>,
+        x_old: &[f64],
+    ) {
+        self.sp.eval_derivatives(&mut trial);
+        self.point = trial;
+        for i in 0..self.sp.m {
+            self.lambda[i] += alpha * (step.lambda[i] - self.lambda[i]);
+        }
+        for j in 0..self.sp.n {
+            self.z[j] += alpha * (step.z[j] - self.z[j]);
+        }
+        if let Some(old) = old_grad_lag {
+            let new = self.lagrangian_gradient(&step.lambda, &step.z);
+            let s: Vec<f64> = self.point.x.iter().zip(x_old).map(|(a, b)| a - b).collect();
+            let y: Vec<f64> = new.iter().zip(&old).map(|(a, b)| a - b).collect();
+            self.hessian.bfgs_update(&s, &y);
+        }
+    }
+
+    fn report(
+        &mut self,
+        clock: &Instant,
+        settings: &Settings,
+        on_iteration: &mut dyn FnMut(&Iteration),
+    ) {
+        let sp = self.sp;
+        let primal = (0..sp.m).fold(0.0f64, |a, i| {
+            a.max(sp.row_violation(i, self.point.g[i]) / sp.constraint_scale[i])
+        });
+        let it = Iteration {
+            iteration: self.iteration,
+            objective: self.point.f / sp.objective_scale,
+            primal_infeasibility: primal,
+            dual_infeasibility: self.residuals.dual,
+            step_length: self.last_step,
+            elapsed_seconds: clock.elapsed().as_secs_f64(),
+        };
+        if settings.verbose {
+            eprintln!(
+                "{:4} f={:+.10e} pr={:.2e} du={:.2e} co={:.2e} a={:.3} nu={:.1e}{}",
+                it.iteration,
+                it.objective,
+                it.primal_infeasibility,
+                it.dual_infeasibility,
+                self.residuals.complementarity,
+                it.step_length,
+                self.nu,
+                if self.elastic { " elastic" } else { "" }
+            );
+        }
+        on_iteration(&it);
+        self.log.push(it);
+    }
+
+    fn finish(
+        self,
+        mut status: Status,
+        mut message: String,
+        settings: &Settings,
+        clock: &Instant,
+    ) -> Solution {
+        let sp = self.sp;
+        if !matches!(
+            status,
+            Status::Optimal | Status::Infeasible | Status::Cancelled
+        ) && self.residuals.max() <= settings.acceptable_tolerance
+        {
+            message = format!("acceptable: {message}");
+            status = Status::Acceptable;
+        }
+        let x = self.point.x.clone();
+        let worst_violations = if status.is_success() {
+            vec![]
+        } else {
+            worst_violations(sp.problem, &x, 10, settings.tolerance)
+        };
+        Solution {
+            status,
+            constraint_multipliers: sp.unscale_lambda(&self.lambda),
+            bound_multipliers: self.z.iter().map(|v| v / sp.objective_scale).collect(),
+            objective: sp.problem.objective(&x),
+            x,
+            kkt: self.residuals,
+            iterations: self.iteration,
+            seconds: clock.elapsed().as_secs_f64(),
+            log: self.log,
+            worst_violations,
+            message,
+            qp_solves: self.qp.solves,
+        }
+    }
+}
