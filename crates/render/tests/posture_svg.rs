@@ -352,3 +352,67 @@ fn assert_close(a: &serde_json::Value, b: &serde_json::Value, path: &str) {
         _ => assert_eq!(a, b, "{path}"),
     }
 }
+
+#[test]
+fn callouts_point_at_their_joints_without_overlapping() {
+    let scene = common::standing_adult();
+    let svg = posture_svg(&scene);
+    let doc = Document::parse(&svg).unwrap();
+    for (id, expect) in [
+        (
+            "sagittal",
+            vec![
+                "Knee flexion",
+                "Hip flexion",
+                "Ankle dorsiflexion",
+                "Pelvic tilt (anterior +)",
+                "Trunk inclination (forward +)",
+            ],
+        ),
+        ("frontal", vec!["Pelvic obliquity (left up +)"]),
+    ] {
+        let v = view(&doc, id);
+        let callouts = in_view(v, "g", "callout");
+        let mut labels: Vec<&str> = callouts
+            .iter()
+            .map(|c| c.attribute("data-label").unwrap())
+            .collect();
+        labels.sort_unstable();
+        let mut expect = expect.clone();
+        expect.sort_unstable();
+        assert_eq!(labels, expect, "{id}");
+        let mut boxes: Vec<(f64, f64)> = Vec::new();
+        for c in &callouts {
+            let label = c.attribute("data-label").unwrap();
+            let a = scene.annotations.iter().find(|a| a.label == label).unwrap();
+            let anchor = joint(v, a.at.as_deref().unwrap());
+            let leader = c
+                .children()
+                .find(|n| n.tag_name().name() == "line")
+                .unwrap();
+            assert!(
+                (attr(leader, "x1") - anchor.0 - 6.0).abs() < 0.05,
+                "{label}"
+            );
+            assert!((attr(leader, "y1") - anchor.1).abs() < 0.05, "{label}");
+            let texts: Vec<Node> = c
+                .children()
+                .filter(|n| n.tag_name().name() == "text")
+                .collect();
+            assert_eq!(texts[0].text(), Some(label));
+            // Bilateral angles show both sides, right first.
+            let values: Vec<&str> = texts[1..].iter().map(|t| t.text().unwrap()).collect();
+            if a.side.is_some() {
+                assert_eq!(values.len(), 2, "{label}");
+                assert!(values[0].starts_with("R ") && values[1].starts_with("L "));
+            }
+            let y = attr(texts[0], "y");
+            boxes.push((y - 11.0, y + 16.0));
+        }
+        boxes.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert!(
+            boxes.windows(2).all(|w| w[1].0 >= w[0].1),
+            "{id}: {boxes:?}"
+        );
+    }
+}

@@ -12,7 +12,7 @@ use crate::ticks::{Linear, nice_ticks};
 /// relative to the knee and ankle can be read.
 pub const GRF_METRES_PER_BODY_WEIGHT: f64 = 1.0;
 
-const WIDTH: f64 = 1280.0;
+const WIDTH: f64 = 1360.0;
 const BASE_HEIGHT: f64 = 1010.0;
 
 pub(crate) const RIGHT: &str = "#c0392b";
@@ -228,37 +228,46 @@ pub fn posture_svg(scene: &PostureScene) -> String {
     let sag_area = Rect {
         left: 85.0,
         top: 110.0,
-        width: 320.0,
+        width: 370.0,
         height: 450.0,
     };
     let fro_area = Rect {
-        left: 500.0,
+        left: 545.0,
         ..sag_area
     };
     let pts = body_points(scene);
-    let (sag, fro) = stick_views(&pts, sag_area, fro_area);
+    let reserve = |k: ViewKind| {
+        let w = callout_width(&callouts(scene, k));
+        if w > 0.0 { w + 30.0 } else { 0.0 }
+    };
+    let (sag, fro) = stick_views(
+        &pts,
+        sag_area,
+        fro_area,
+        (reserve(ViewKind::Sagittal), reserve(ViewKind::Frontal)),
+    );
     draw_stick_view(&mut svg, scene, &sag, "Sagittal view (from the right)");
     draw_stick_view(&mut svg, scene, &fro, "Frontal view (from the front)");
 
     let top_area = Rect {
-        left: 955.0,
+        left: 1045.0,
         top: 110.0,
-        width: 285.0,
+        width: 280.0,
         height: 200.0,
     };
     if let Some(top) = top_view(&ground_points(scene), top_area) {
         draw_top_view(&mut svg, scene, &top);
     }
-    let y = draw_angle_table(&mut svg, scene, 905.0, 395.0);
-    draw_info(&mut svg, scene, 905.0, y + 14.0);
-    draw_legend(&mut svg, 40.0, 640.0, 830.0);
+    let y = draw_angle_table(&mut svg, scene, 990.0, 395.0);
+    draw_info(&mut svg, scene, 990.0, y + 14.0);
+    draw_legend(&mut svg, 40.0, 640.0, 900.0);
     draw_activations(
         &mut svg,
         scene,
         Rect {
             left: 95.0,
             top: 745.0,
-            width: 1145.0,
+            width: 1230.0,
             height: 170.0,
         },
     );
@@ -285,8 +294,15 @@ pub fn posture_svg(scene: &PostureScene) -> String {
 
 /// Fits the sagittal and frontal views with one common scale, floor at the bottom, figure
 /// centred horizontally.
-fn stick_views(pts: &[[f64; 3]], sag_area: Rect, fro_area: Rect) -> (View, View) {
-    let floor_band = 0.06;
+///
+/// `reserve` is the width in pixels kept free on the right of each view for callouts.
+fn stick_views(
+    pts: &[[f64; 3]],
+    sag_area: Rect,
+    fro_area: Rect,
+    reserve: (f64, f64),
+) -> (View, View) {
+    let floor_band = 0.085;
     let (sh_lo, sh_hi, sv_lo, sv_hi) =
         extent(ViewKind::Sagittal, pts).unwrap_or((-0.3, 0.3, 0.0, 1.8));
     let (fh_lo, fh_hi, _, _) = extent(ViewKind::Frontal, pts).unwrap_or((-0.3, 0.3, 0.0, 1.8));
@@ -295,21 +311,25 @@ fn stick_views(pts: &[[f64; 3]], sag_area: Rect, fro_area: Rect) -> (View, View)
     let min_width = 0.6;
     let sag_w = (sh_hi - sh_lo + 0.24).max(min_width);
     let fro_w = (fh_hi - fh_lo + 0.24).max(min_width);
+    let (sag_free, fro_free) = (
+        (sag_area.width - reserve.0).max(sag_area.width / 3.0),
+        (fro_area.width - reserve.1).max(fro_area.width / 3.0),
+    );
     let scale = (sag_area.height / (v_hi - v_lo))
-        .min(sag_area.width / sag_w)
-        .min(fro_area.width / fro_w);
+        .min(sag_free / sag_w)
+        .min(fro_free / fro_w);
     let sag = View {
         kind: ViewKind::Sagittal,
         area: sag_area,
         scale,
-        h0: (sh_lo + sh_hi) / 2.0 - sag_area.width / scale / 2.0,
+        h0: (sh_lo + sh_hi) / 2.0 - sag_free / scale / 2.0,
         v0: v_lo,
     };
     let fro = View {
         kind: ViewKind::Frontal,
         area: fro_area,
         scale,
-        h0: (fh_lo + fh_hi) / 2.0 - fro_area.width / scale / 2.0,
+        h0: (fh_lo + fh_hi) / 2.0 - fro_free / scale / 2.0,
         v0: v_lo,
     };
     (sag, fro)
@@ -483,6 +503,9 @@ fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, title: &str
         _ => [None, Some(Side::Left), Some(Side::Right)],
     };
     for side in order {
+        if let Some(side) = side {
+            draw_orthosis(svg, scene, view, side);
+        }
         for seg in scene.segments.iter().filter(|s| s.side == side) {
             let (Some(a), Some(b)) = (scene.points.get(&seg.from), scene.points.get(&seg.to))
             else {
@@ -502,45 +525,6 @@ fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, title: &str
                     .a("stroke-linecap", "round"),
             );
             svg.text_el(El::new("title"), &seg.name);
-            svg.end();
-        }
-    }
-
-    // Orthoses, over the limb they brace.
-    for side in [Side::Right, Side::Left] {
-        let Some(o) = scene.orthoses.get(side) else {
-            continue;
-        };
-        let s = side.suffix();
-        let get = |n: &str| scene.points.get(&format!("{n}_{s}")).copied();
-        let path: Option<Vec<[f64; 3]>> = if o.kind.is_ankle_foot() {
-            match (get("knee"), get("ankle"), get("heel"), get("toe")) {
-                (Some(k), Some(a), Some(h), Some(t)) => {
-                    Some(vec![lerp3(a, k, 0.62), a, h, lerp3(h, t, 0.78)])
-                }
-                _ => None,
-            }
-        } else {
-            match (get("hip"), get("knee"), get("ankle")) {
-                (Some(h), Some(k), Some(a)) => Some(vec![lerp3(k, h, 0.55), k, lerp3(k, a, 0.55)]),
-                _ => None,
-            }
-        };
-        if let Some(path) = path {
-            let proj: Vec<(f64, f64)> = path.iter().map(|p| view.px(*p)).collect();
-            svg.start(
-                El::new("polyline")
-                    .a("class", "orthosis")
-                    .a("data-side", side_name(side))
-                    .a("points", points(&proj))
-                    .a("fill", "none")
-                    .a("stroke", ORTHOSIS)
-                    .a("stroke-opacity", 0.6)
-                    .a("stroke-width", 10.0)
-                    .a("stroke-linejoin", "round")
-                    .a("stroke-linecap", "round"),
-            );
-            svg.text_el(El::new("title"), &orthosis_text(o));
             svg.end();
         }
     }
@@ -669,7 +653,239 @@ fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, title: &str
             );
         }
     }
+    draw_lift_labels(svg, scene, view, floor_y);
+    draw_callouts(svg, scene, view, floor_y);
     svg.end();
+}
+
+/// Heel lifts are thin at figure scale: name them in the floor band under the heel.
+fn draw_lift_labels(svg: &mut Svg, scene: &PostureScene, view: &View, floor_y: f64) {
+    let lifted: Vec<(Side, f64, f64)> = [Side::Right, Side::Left]
+        .into_iter()
+        .filter(|s| scene.feet.get(*s).heel_lift_mm > 0.0)
+        .filter_map(|s| {
+            let f = scene.feet.get(s);
+            let (lo, hi, _, _) = extent(view.kind, &f.support)?;
+            Some((s, lo, hi))
+        })
+        .collect();
+    let label = |s: Side| format!("{} {:.0} mm", s.letter(), scene.feet.get(s).heel_lift_mm);
+    let mut items: Vec<(String, f64)> = Vec::new();
+    if view.kind == ViewKind::Sagittal {
+        // Both heels project to about the same place: one label.
+        if let Some((_, lo, _)) = lifted.first() {
+            let names: Vec<String> = lifted.iter().map(|(s, _, _)| label(*s)).collect();
+            items.push((
+                format!("heel lift {}", names.join(", ")),
+                view.hmap().map(*lo),
+            ));
+        }
+    } else {
+        for (s, lo, hi) in &lifted {
+            items.push((
+                format!("lift {}", label(*s)),
+                view.hmap().map((lo + hi) / 2.0),
+            ));
+        }
+    }
+    for (text, x) in items {
+        svg.text_el(
+            El::new("text")
+                .a("class", "lift-label")
+                .a("x", x)
+                .a("y", floor_y + 17.5)
+                .a("font-size", 10.0)
+                .a(
+                    "text-anchor",
+                    if view.kind == ViewKind::Sagittal {
+                        "start"
+                    } else {
+                        "middle"
+                    },
+                )
+                .a("fill", LIFT_STROKE),
+            &text,
+        );
+    }
+}
+
+/// One callout: a label, the values by side and the point it refers to.
+struct Callout {
+    label: String,
+    values: Vec<(String, &'static str)>,
+    anchor: [f64; 3],
+}
+
+const CALLOUT_FONT: f64 = 11.0;
+
+fn plane_of(kind: ViewKind) -> Option<super::scene::Plane> {
+    match kind {
+        ViewKind::Sagittal => Some(super::scene::Plane::Sagittal),
+        ViewKind::Frontal => Some(super::scene::Plane::Frontal),
+        ViewKind::Top => None,
+    }
+}
+
+/// The callouts of one view: annotations of its plane that name a known point, one callout
+/// per label (right before left).
+fn callouts(scene: &PostureScene, kind: ViewKind) -> Vec<Callout> {
+    let Some(plane) = plane_of(kind) else {
+        return Vec::new();
+    };
+    let mut out: Vec<Callout> = Vec::new();
+    for a in scene.annotations.iter().filter(|a| a.plane == plane) {
+        let Some(p) = a.at.as_ref().and_then(|n| scene.points.get(n)) else {
+            continue;
+        };
+        if !a.value_deg.is_finite() || !p.iter().all(|v| v.is_finite()) {
+            continue;
+        }
+        let value = match a.side {
+            Some(s) => (
+                format!("{} {}\u{b0}", s.letter(), fmt_deg(a.value_deg)),
+                side_colour(Some(s)),
+            ),
+            None => (format!("{}\u{b0}", fmt_deg(a.value_deg)), "#222222"),
+        };
+        match out.iter_mut().find(|c| c.label == a.label) {
+            Some(c) => c.values.push(value),
+            None => out.push(Callout {
+                label: a.label.clone(),
+                values: vec![value],
+                anchor: *p,
+            }),
+        }
+    }
+    for c in &mut out {
+        c.values
+            .sort_by_key(|(t, _)| if t.starts_with('R') { 0 } else { 1 });
+    }
+    out
+}
+
+/// Width of the widest callout, px (0 without callouts).
+fn callout_width(callouts: &[Callout]) -> f64 {
+    callouts
+        .iter()
+        .map(|c| {
+            let values: f64 = c
+                .values
+                .iter()
+                .map(|(t, _)| text_width(t, CALLOUT_FONT) + 12.0)
+                .sum();
+            text_width(&c.label, CALLOUT_FONT).max(values)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Clinical angles written beside the figure (the anterior side in the sagittal view, the
+/// subject's left in the frontal view), with leader lines to their joints, stacked so that
+/// they never overlap.
+fn draw_callouts(svg: &mut Svg, scene: &PostureScene, view: &View, floor_y: f64) {
+    let mut callouts = callouts(scene, view.kind);
+    if callouts.is_empty() {
+        return;
+    }
+    let font = CALLOUT_FONT;
+    let width = callout_width(&callouts);
+    let body_right = scene
+        .points
+        .values()
+        .filter(|p| p.iter().all(|v| v.is_finite()))
+        .map(|p| view.px(*p).0)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let col_x = (body_right + 28.0).min(view.area.right() - 4.0 - width);
+    callouts.sort_by(|a, b| view.px(a.anchor).1.total_cmp(&view.px(b.anchor).1));
+    let h = 30.0;
+    let mut ys: Vec<f64> = callouts.iter().map(|c| view.px(c.anchor).1).collect();
+    for i in 1..ys.len() {
+        ys[i] = ys[i].max(ys[i - 1] + h);
+    }
+    let bottom = floor_y - 24.0;
+    if let Some(last) = ys.last_mut() {
+        *last = last.min(bottom);
+    }
+    for i in (0..ys.len().saturating_sub(1)).rev() {
+        ys[i] = ys[i].min(ys[i + 1] - h);
+    }
+    svg.start(El::new("g").a("class", "callouts"));
+    for (c, y) in callouts.iter().zip(ys) {
+        svg.start(
+            El::new("g")
+                .a("class", "callout")
+                .a("data-label", c.label.as_str()),
+        );
+        let (ax, ay) = view.px(c.anchor);
+        svg.empty(
+            line(ax + 6.0, ay, col_x - 5.0, y + 2.0)
+                .a("stroke", "#8a8a8a")
+                .a("stroke-width", 0.9),
+        );
+        svg.text_el(
+            El::new("text")
+                .a("x", col_x)
+                .a("y", y - 2.0)
+                .a("font-size", font)
+                .a("fill", "#222222"),
+            &c.label,
+        );
+        let mut x = col_x;
+        for (t, colour) in &c.values {
+            svg.text_el(
+                El::new("text")
+                    .a("class", "callout-value")
+                    .a("x", x)
+                    .a("y", y + 11.5)
+                    .a("font-size", font)
+                    .a("font-weight", "bold")
+                    .a("fill", *colour),
+                t,
+            );
+            x += text_width(t, font) + 12.0;
+        }
+        svg.end();
+    }
+    svg.end();
+}
+
+/// An orthosis as a broad translucent band under the limb it braces: an AFO along the back of
+/// the shank, round the heel and along the sole; a knee lock over the knee.
+fn draw_orthosis(svg: &mut Svg, scene: &PostureScene, view: &View, side: Side) {
+    let Some(o) = scene.orthoses.get(side) else {
+        return;
+    };
+    let s = side.suffix();
+    let get = |n: &str| scene.points.get(&format!("{n}_{s}")).copied();
+    let path: Option<Vec<[f64; 3]>> = if o.kind.is_ankle_foot() {
+        match (get("knee"), get("ankle"), get("heel"), get("toe")) {
+            (Some(k), Some(a), Some(h), Some(t)) => {
+                Some(vec![lerp3(a, k, 0.62), a, h, lerp3(h, t, 0.78)])
+            }
+            _ => None,
+        }
+    } else {
+        match (get("hip"), get("knee"), get("ankle")) {
+            (Some(h), Some(k), Some(a)) => Some(vec![lerp3(k, h, 0.55), k, lerp3(k, a, 0.55)]),
+            _ => None,
+        }
+    };
+    if let Some(path) = path {
+        let proj: Vec<(f64, f64)> = path.iter().map(|p| view.px(*p)).collect();
+        svg.start(
+            El::new("polyline")
+                .a("class", "orthosis")
+                .a("data-side", side_name(side))
+                .a("points", points(&proj))
+                .a("fill", "none")
+                .a("stroke", ORTHOSIS)
+                .a("stroke-opacity", 0.6)
+                .a("stroke-width", 10.0)
+                .a("stroke-linejoin", "round")
+                .a("stroke-linecap", "round"),
+        );
+        svg.text_el(El::new("title"), &orthosis_text(o));
+        svg.end();
+    }
 }
 
 /// The usual centre-of-mass symbol: a circle with two opposite black quadrants.
@@ -1141,8 +1357,8 @@ fn draw_legend(svg: &mut Svg, x: f64, y: f64, width: f64) {
             Sym::Brace => svg.empty(
                 line(sx + 2.0, sy, sx + 24.0, sy)
                     .a("stroke", ORTHOSIS)
-                    .a("stroke-opacity", 0.6)
-                    .a("stroke-width", 10.0)
+                    .a("stroke-opacity", 0.7)
+                    .a("stroke-width", 12.0)
                     .a("stroke-linecap", "round"),
             ),
             Sym::Lift => svg.empty(
@@ -1345,7 +1561,7 @@ mod tests {
             height: 100.0,
         };
         let pts = [[0.0, 0.0, 0.1], [0.0, 1.0, -0.1]];
-        let (sag, fro) = stick_views(&pts, area, area);
+        let (sag, fro) = stick_views(&pts, area, area, (0.0, 0.0));
         assert!(fro.px([0.0, 0.5, 0.1]).0 < fro.px([0.0, 0.5, -0.1]).0);
         assert!(sag.px([0.1, 0.5, 0.0]).0 > sag.px([0.0, 0.5, 0.0]).0);
         assert!(sag.px([0.0, 1.0, 0.0]).1 < sag.px([0.0, 0.0, 0.0]).1);

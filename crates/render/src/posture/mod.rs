@@ -6,5 +6,5 @@ mod scene;
 pub use figure::{GRF_METRES_PER_BODY_WEIGHT, posture_svg};
 pub use scene::{
     ACTIVATION_TOLERANCE, ActivationGroup, Annotation, Foot, GroundReaction, Orthosis,
-    OrthosisKind, PostureScene, SceneError, Segment, Side, Sided,
+    OrthosisKind, Plane, PostureScene, SceneError, Segment, Side, Sided,
 };

@@ -130,16 +130,33 @@ pub struct Orthosis {
     pub detail: Option<String>,
 }
 
-/// A clinical angle printed in the figure's table.
+/// The anatomical plane an angle is measured in, which decides the view it is drawn in.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Plane {
+    #[default]
+    Sagittal,
+    Frontal,
+}
+
+/// A clinical angle: printed in the figure's table and, when `at` names a point, also as a
+/// callout next to that point in the view of its plane.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Annotation {
-    /// E.g. "Knee flexion". Annotations with the same label and different sides share a row.
+    /// E.g. "Knee flexion". Annotations with the same label and different sides share a row
+    /// of the table and one callout.
     pub label: String,
     /// `None` for angles of the pelvis or trunk.
     #[serde(default)]
     pub side: Option<Side>,
     /// The value, deg.
     pub value_deg: f64,
+    /// Point the callout points at, e.g. `knee_r`; no callout when `None`.
+    #[serde(default)]
+    pub at: Option<String>,
+    /// Plane of the angle (default sagittal).
+    #[serde(default)]
+    pub plane: Plane,
 }
 
 /// The activation of one muscle group on each side, 0..1.
@@ -318,6 +335,14 @@ impl PostureScene {
             out.push(SceneError::new("bos_margin_m", "must be finite"));
         }
         for (i, a) in self.annotations.iter().enumerate() {
+            if let Some(at) = &a.at
+                && !self.points.contains_key(at)
+            {
+                out.push(SceneError::new(
+                    format!("annotations[{i}].at"),
+                    format!("unknown point '{at}'"),
+                ));
+            }
             if !a.value_deg.is_finite() {
                 out.push(SceneError::new(
                     format!("annotations[{i}].value_deg"),

@@ -326,10 +326,23 @@ pub fn standing_adult() -> PostureScene {
 }
 
 fn ann(label: &str, side: Option<Side>, value_deg: f64) -> Annotation {
+    // Callouts: sagittal angles at the right-side joint (the near side in the sagittal view),
+    // pelvic obliquity at the pelvis in the frontal view.
+    let (at, plane) = match label {
+        "Knee flexion" => (Some("knee_r"), Plane::Sagittal),
+        "Hip flexion" => (Some("hip_r"), Plane::Sagittal),
+        "Ankle dorsiflexion" => (Some("ankle_r"), Plane::Sagittal),
+        "Pelvic tilt (anterior +)" => (Some("pelvis"), Plane::Sagittal),
+        "Trunk inclination (forward +)" => (Some("lumbar"), Plane::Sagittal),
+        "Pelvic obliquity (left up +)" => (Some("pelvis"), Plane::Frontal),
+        _ => (None, Plane::Sagittal),
+    };
     Annotation {
         label: label.to_owned(),
         side,
         value_deg,
+        at: at.map(str::to_owned),
+        plane,
     }
 }
 
