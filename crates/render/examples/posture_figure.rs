@@ -13,7 +13,12 @@ fn main() -> std::io::Result<()> {
     let path = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "posture_figure.svg".to_owned());
-    let scene = common::standing_adult();
+    // `-- FILE crouch` draws a crouched stance instead, to check the layout on a bent figure.
+    let scene = if std::env::args().nth(2).as_deref() == Some("crouch") {
+        common::crouched_adult()
+    } else {
+        common::standing_adult()
+    };
     if let Err(e) = scene.validate() {
         eprintln!("scene problem: {e}");
     }

@@ -82,6 +82,9 @@ struct View {
     h0: f64,
     /// World vertical coordinate at the area's bottom edge.
     v0: f64,
+    /// Width in pixels from the left edge that the axes and grid span; the rest of the area
+    /// holds the callouts.
+    axis_width: f64,
 }
 
 impl View {
@@ -324,6 +327,7 @@ fn stick_views(
         scale,
         h0: (sh_lo + sh_hi) / 2.0 - sag_free / scale / 2.0,
         v0: v_lo,
+        axis_width: sag_free,
     };
     let fro = View {
         kind: ViewKind::Frontal,
@@ -331,6 +335,7 @@ fn stick_views(
         scale,
         h0: (fh_lo + fh_hi) / 2.0 - fro_free / scale / 2.0,
         v0: v_lo,
+        axis_width: fro_free,
     };
     (sag, fro)
 }
@@ -347,6 +352,7 @@ fn top_view(pts: &[[f64; 3]], area: Rect) -> Option<View> {
         scale,
         h0: (h_lo + h_hi) / 2.0 - area.width / scale / 2.0,
         v0: (v_lo + v_hi) / 2.0 - area.height / scale / 2.0,
+        axis_width: area.width,
     })
 }
 
@@ -374,7 +380,12 @@ fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, title: &str
     panel_title(svg, view.area, title);
 
     // Axes with the same metric ticks in both views.
-    let hmap = view.hmap();
+    let axis_right = view.area.left + view.axis_width;
+    let hmap = Linear {
+        d1: view.h0 + view.axis_width / view.scale,
+        p1: axis_right,
+        ..view.hmap()
+    };
     let vmap = view.vmap();
     let hticks = nice_ticks(hmap.d0, hmap.d1, 4);
     let vticks = {
@@ -393,7 +404,7 @@ fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, title: &str
         &vticks,
         "Height y (m)",
         false,
-        Some(view.area.right()),
+        Some(axis_right),
         48.0,
     );
     axes::bottom_axis(
@@ -413,12 +424,12 @@ fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, title: &str
             .a("class", "floor")
             .a("x", view.area.left)
             .a("y", floor_y)
-            .a("width", view.area.width)
+            .a("width", view.axis_width)
             .a("height", (view.area.bottom() - floor_y).max(0.0))
             .a("fill", FLOOR),
     );
     svg.empty(
-        line(view.area.left, floor_y, view.area.right(), floor_y)
+        line(view.area.left, floor_y, axis_right, floor_y)
             .a("stroke", "#777777")
             .a("stroke-width", 1.5),
     );
@@ -426,7 +437,7 @@ fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, title: &str
         // Radiological side markers: the subject's right is on the viewer's left.
         for (side, x, anchor) in [
             (Side::Right, view.area.left + 10.0, "start"),
-            (Side::Left, view.area.right() - 10.0, "end"),
+            (Side::Left, axis_right - 10.0, "end"),
         ] {
             svg.text_el(
                 El::new("text")
@@ -443,7 +454,7 @@ fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, title: &str
     } else {
         for (txt, x, anchor) in [
             ("posterior", view.area.left + 8.0, "start"),
-            ("anterior", view.area.right() - 8.0, "end"),
+            ("anterior", axis_right - 8.0, "end"),
         ] {
             svg.text_el(
                 El::new("text")

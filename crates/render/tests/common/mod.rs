@@ -142,10 +142,43 @@ fn lerp(a: [f64; 3], b: [f64; 3], t: f64) -> [f64; 3] {
 
 /// The standing adult of the example figure.
 pub fn standing_adult() -> PostureScene {
-    let r = leg(0.10, 7.0, 5.0, 6.0, 0.0);
-    let l = leg(-0.10, 7.0, 2.0, 3.0, 0.010);
+    build(Stance {
+        right: (5.0, 6.0, 0.0),
+        left: (2.0, 3.0, 0.010),
+        pelvic_tilt: 8.0,
+        trunk: 2.0,
+        activation_scale: 1.0,
+    })
+}
+
+/// A crouched stance (e.g. knee flexion contractures): shanks 22-25 deg forward, knees flexed
+/// 35-40 deg, trunk leaning forward, much higher activations.
+pub fn crouched_adult() -> PostureScene {
+    let mut s = build(Stance {
+        right: (25.0, 40.0, 0.0),
+        left: (22.0, 35.0, 0.010),
+        pelvic_tilt: 14.0,
+        trunk: 18.0,
+        activation_scale: 6.0,
+    });
+    s.subtitle = Some("Crouch: bilateral knee flexion contracture, right rigid AFO".to_owned());
+    s
+}
+
+/// Shank tilt, knee flexion (deg) and heel lift (m) per side; pelvis and trunk angles (deg).
+struct Stance {
+    right: (f64, f64, f64),
+    left: (f64, f64, f64),
+    pelvic_tilt: f64,
+    trunk: f64,
+    activation_scale: f64,
+}
+
+fn build(st: Stance) -> PostureScene {
+    let r = leg(0.10, 7.0, st.right.0, st.right.1, st.right.2);
+    let l = leg(-0.10, 7.0, st.left.0, st.left.1, st.left.2);
     let hips = mid(r.hip, l.hip);
-    let pelvic_tilt = 8.0_f64;
+    let pelvic_tilt = st.pelvic_tilt;
     let rot = |dx: f64, dy: f64| {
         let (c, s) = (rad(pelvic_tilt).cos(), rad(pelvic_tilt).sin());
         // Anterior tilt turns the pelvis forward: rotate (dx, dy) clockwise in the x-y plane.
@@ -153,7 +186,7 @@ pub fn standing_adult() -> PostureScene {
     };
     let pelvis = rot(0.0707, 0.0661);
     let lumbar = rot(-0.03, 0.1476);
-    let trunk_deg = 2.0_f64;
+    let trunk_deg = st.trunk;
     let hat_len = HEIGHT_M - lumbar[1];
     let head_top = [
         lumbar[0] + hat_len * rad(trunk_deg).sin(),
@@ -318,8 +351,8 @@ pub fn standing_adult() -> PostureScene {
             .iter()
             .map(|(label, r, l)| ActivationGroup {
                 label: (*label).to_owned(),
-                right: Some(*r),
-                left: Some(*l),
+                right: Some((*r * st.activation_scale).min(1.0)),
+                left: Some((*l * st.activation_scale).min(1.0)),
             })
             .collect(),
     }
