@@ -1457,7 +1457,7 @@ fn draw_activations(svg: &mut Svg, scene: &PostureScene, area: Rect) {
     let max_val = scene
         .activations
         .iter()
-        .flat_map(|g| [g.right, g.left])
+        .flat_map(|g| [g.right, g.left, g.midline])
         .flatten()
         .filter(|v| v.is_finite())
         .fold(1.0_f64, f64::max);
@@ -1490,8 +1490,9 @@ fn draw_activations(svg: &mut Svg, scene: &PostureScene, area: Rect) {
     for (i, g) in scene.activations.iter().enumerate() {
         let cx = area.left + gw * (i as f64 + 0.5);
         for (side, v, x) in [
-            (Side::Right, g.right, cx - bw - 1.0),
-            (Side::Left, g.left, cx + 1.0),
+            (Some(Side::Right), g.right, cx - bw - 1.0),
+            (Some(Side::Left), g.left, cx + 1.0),
+            (None, g.midline, cx - bw / 2.0),
         ] {
             let Some(v) = v.filter(|v| v.is_finite()) else {
                 continue;
@@ -1501,17 +1502,22 @@ fn draw_activations(svg: &mut Svg, scene: &PostureScene, area: Rect) {
             svg.start(
                 El::new("rect")
                     .a("class", "bar")
-                    .a("data-side", side_name(side))
+                    .a("data-side", side.map_or("midline", side_name))
                     .a("data-group", g.label.as_str())
                     .a("x", x)
                     .a("y", top)
                     .a("width", bw)
                     .a("height", (area.bottom() - top).max(0.0))
-                    .a("fill", side_colour(Some(side))),
+                    .a("fill", side_colour(side)),
             );
             svg.text_el(
                 El::new("title"),
-                &format!("{} {}: {:.1} %", g.label, side.letter(), pct),
+                &format!(
+                    "{} {}: {:.1} %",
+                    g.label,
+                    side.map_or("midline", |s| s.letter()),
+                    pct
+                ),
             );
             svg.end();
             svg.text_el(

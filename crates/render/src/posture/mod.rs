@@ -1,9 +1,12 @@
-//! Posture figures: the scene description and its SVG drawing.
+//! Posture figures: the scene description, its SVG drawing, and the adapter from a posture
+//! result's JSON.
 
 mod figure;
+mod from_result;
 mod scene;
 
 pub use figure::{GRF_METRES_PER_BODY_WEIGHT, posture_svg};
+pub use from_result::{LEG_GROUPS, ResultError, posture_svg_from_result, scene_from_result};
 pub use scene::{
     ACTIVATION_TOLERANCE, ActivationGroup, Annotation, Foot, GroundReaction, Orthosis,
     OrthosisKind, Plane, PostureScene, SceneError, Segment, Side, Sided,

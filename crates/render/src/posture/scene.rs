@@ -159,7 +159,8 @@ pub struct Annotation {
     pub plane: Plane,
 }
 
-/// The activation of one muscle group on each side, 0..1.
+/// The activation of one muscle group, 0..1: a right and a left value for the leg groups (and
+/// paired trunk groups), or one midline value (e.g. trunk extensors).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ActivationGroup {
     /// Group name as printed under its bars, e.g. "Other plantarflexors".
@@ -168,6 +169,9 @@ pub struct ActivationGroup {
     pub right: Option<f64>,
     #[serde(default)]
     pub left: Option<f64>,
+    /// A group acting on the midline (drawn as one grey bar).
+    #[serde(default)]
+    pub midline: Option<f64>,
 }
 
 /// Everything drawn in a posture figure.
@@ -351,7 +355,7 @@ impl PostureScene {
             }
         }
         for (i, g) in self.activations.iter().enumerate() {
-            for (sname, v) in [("right", g.right), ("left", g.left)] {
+            for (sname, v) in [("right", g.right), ("left", g.left), ("midline", g.midline)] {
                 if let Some(v) = v
                     && !(v.is_finite()
                         && (-ACTIVATION_TOLERANCE..=1.0 + ACTIVATION_TOLERANCE).contains(&v))

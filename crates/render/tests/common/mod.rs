@@ -353,6 +353,7 @@ fn build(st: Stance) -> PostureScene {
                 label: (*label).to_owned(),
                 right: Some((*r * st.activation_scale).min(1.0)),
                 left: Some((*l * st.activation_scale).min(1.0)),
+                midline: None,
             })
             .collect(),
     }
