@@ -420,9 +420,9 @@ impl<E: Elements> Problem for AutoDiff<E> {
             self.scatter_hessian(e, k, h, values);
         });
     }
-    /// Per-element eigenvalue projection: each element's local Lagrangian Hessian `H_e` is
-    /// replaced by `V max(Λ, 0) V'` (its nearest positive semidefinite matrix in the Frobenius
-    /// norm, Higham 1988), and the sum of positive semidefinite blocks is positive semidefinite.
+    /// Per-element eigenvalue modification: each element's local Lagrangian Hessian `H_e` is
+    /// replaced by `V |Λ| V'` ([`crate::linalg::project_psd`]), and the sum of positive
+    /// semidefinite blocks is positive semidefinite.
     /// Cost: one `k x k` symmetric eigendecomposition per element, never an `n x n` one.
     fn convexified_hessian_values(
         &self,

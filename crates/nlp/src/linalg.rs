@@ -2,13 +2,16 @@
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
-/// Writes into `out` the projection of the symmetric `k x k` matrix `h` (row-major) onto the
-/// cone of positive semidefinite matrices: `V max(Λ, 0) V'`, the nearest PSD matrix in the
-/// Frobenius norm (Higham, "Computing a nearest symmetric positive semidefinite matrix", 1988).
-/// A matrix that is already PSD (a Cholesky factorization succeeds) is copied unchanged.
+/// Writes into `out` the positive semidefinite modification `V |Λ| V'` of the symmetric `k x k`
+/// matrix `h` (row-major): eigenvalues are replaced by their absolute values (Greenstadt 1967;
+/// Nocedal & Wright 2006, sect. 3.4). Unlike the nearest PSD matrix `V max(Λ, 0) V'` (Higham
+/// 1988), which leaves no curvature at all in the directions of negative curvature, this keeps
+/// the step in those directions at the scale the problem's curvature sets; projecting to zero
+/// produced LP-like steps to far vertices (HS 63 then stalled at a local minimum of the
+/// constraint violation). A matrix that is already PSD (Cholesky succeeds) is copied unchanged.
 pub fn project_psd(k: usize, h: &[f64], out: &mut [f64]) {
     if k == 1 {
-        out[0] = h[0].max(0.0);
+        out[0] = h[0].abs();
         return;
     }
     let m = DMatrix::from_row_slice(k, k, h);
@@ -22,9 +25,7 @@ pub fn project_psd(k: usize, h: &[f64], out: &mut [f64]) {
         for b in 0..k {
             let mut s = 0.0;
             for (l, &lam) in eig.eigenvalues.iter().enumerate() {
-                if lam > 0.0 {
-                    s += v[(a, l)] * lam * v[(b, l)];
-                }
+                s += v[(a, l)] * lam.abs() * v[(b, l)];
             }
             out[a * k + b] = s;
         }

@@ -29,6 +29,9 @@ pub struct Settings {
     pub cancel: Option<Arc<AtomicBool>>,
     /// Print the iteration log to stderr.
     pub verbose: bool,
+    /// Replace the QP by an equality-constrained Newton step (one sparse LDL' solve with the
+    /// exact Hessian) once two consecutive QPs agree on the active set.
+    pub newton_steps: bool,
 }
 
 impl Default for Settings {
@@ -42,6 +45,7 @@ impl Default for Settings {
             automatic_scaling: true,
             cancel: None,
             verbose: false,
+            newton_steps: true,
         }
     }
 }

@@ -100,4 +100,6 @@ pub struct Solution {
     pub message: String,
     /// Number of QP subproblems solved by Clarabel.
     pub qp_solves: usize,
+    /// Number of iterations that took an equality-constrained Newton step instead of a QP.
+    pub newton_steps: usize,
 }

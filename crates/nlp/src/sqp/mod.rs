@@ -8,6 +8,7 @@
 pub mod data;
 pub mod hessian;
 pub mod merit;
+pub mod newton;
 pub mod qp;
 pub mod residuals;
 pub mod solver;

@@ -18,6 +18,7 @@ use std::time::Instant;
 use super::data::{Point, ScaledProblem, is_finite_bound};
 use super::hessian::{HessianState, MAX_BFGS_VARIABLES};
 use super::merit::{ARMIJO, directional_derivative, merit, update_penalty};
+use super::newton::{ActiveSet, active_set, least_squares_multipliers, newton_step};
 use super::qp::{QpBuilder, QpInput, QpOutput, QpStatus};
 use super::residuals::{kkt, worst_violations};
 use crate::problem::Problem;
@@ -192,6 +193,7 @@ pub fn solve<P: Problem + ?Sized>(
             worst_violations: vec![],
             message: format!("invalid input: {e}"),
             qp_solves: 0,
+            newton_steps: 0,
         };
     }
     let mut sp = ScaledProblem::new(problem);
@@ -230,6 +232,15 @@ struct Sqp<'s, 'p, P: Problem + ?Sized> {
     log: Vec<Iteration>,
     iteration: usize,
     last_step: f64,
+    /// Active set of the last step, and whether it equals the one before.
+    active: Option<ActiveSet>,
+    active_stable: bool,
+    /// Exact Lagrangian Hessian values for Newton steps (exact mode).
+    exact_hessian: Vec<f64>,
+    /// The active set of the current step if it is a Newton step.
+    newton_active: Option<ActiveSet>,
+    newton_steps: usize,
+    factorizations: usize,
 }
 
 impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
@@ -248,9 +259,11 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         let mut point = sp.new_point(x0);
         sp.eval_values(&mut point);
         sp.eval_derivatives(&mut point);
+        let mut factorizations = 0;
         let lambda = match &start.constraint_multipliers {
             Some(l) => sp.scale_lambda(l),
-            None => vec![0.0; sp.m],
+            None => least_squares_multipliers(sp, &point, &mut factorizations)
+                .unwrap_or_else(|| vec![0.0; sp.m]),
         };
         let z = match &start.bound_multipliers {
             Some(z) => z.iter().map(|v| v * sp.objective_scale).collect(),
@@ -271,6 +284,12 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             log: Vec::new(),
             iteration: 0,
             last_step: 0.0,
+            active: None,
+            active_stable: false,
+            exact_hessian: vec![0.0; sp.hess_rows.len()],
+            newton_active: None,
+            newton_steps: 0,
+            factorizations,
         }
     }
 
@@ -314,12 +333,23 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             let time_left = settings.time_limit_seconds.map_or(1e6, |t| t - elapsed);
             self.iteration += 1;
 
-            self.hessian.update(sp, &self.point.x, &self.lambda);
             let theta = sp.violation_l1(&self.point.g);
-            let step = match self.subproblem(settings, theta, time_left) {
-                Ok(step) => step,
-                Err(outcome) => return outcome,
+            let step = match self.try_newton(settings) {
+                Some(step) => step,
+                None => {
+                    self.hessian.update(sp, &self.point.x, &self.lambda);
+                    match self.subproblem(settings, theta, time_left) {
+                        Ok(step) => step,
+                        Err(outcome) => return outcome,
+                    }
+                }
             };
+            let next_active = match &self.newton_active {
+                Some(a) => a.clone(),
+                None => active_set(sp, &self.point, &step.d, &step.lambda, &step.z),
+            };
+            self.active_stable = self.active.as_ref() == Some(&next_active);
+            self.active = Some(next_active);
             let d_norm = inf_norm(&step.d);
             if d_norm <= 1e-14 * (1.0 + inf_norm(&self.point.x)) {
                 // x solves its own QP: it is a KKT point with the QP multipliers, unless the
@@ -337,8 +367,21 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 continue;
             }
             stalls = 0;
+            let was_newton = self.newton_active.is_some();
             match self.line_search(settings, &step, theta, time_left) {
-                Some(alpha) => self.last_step = alpha,
+                Some(alpha) => {
+                    self.last_step = alpha;
+                    // A Newton step that needed backtracking suggests the active set or the
+                    // local model is not right yet: let the next QP decide again.
+                    if alpha < 1.0 && was_newton {
+                        self.active_stable = false;
+                    }
+                }
+                None if was_newton => {
+                    self.active_stable = false;
+                    self.active = None;
+                    self.last_step = 0.0;
+                }
                 None => {
                     return (
                         Status::NumericalFailure,
@@ -347,6 +390,66 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 }
             }
         }
+    }
+
+    /// An equality-constrained Newton step on the settled active set, if one is acceptable.
+    fn try_newton(&mut self, settings: &Settings) -> Option<QpOutput> {
+        self.newton_active = None;
+        if !settings.newton_steps || !self.active_stable || self.elastic {
+            return None;
+        }
+        let active = self.active.clone()?;
+        let out = self.newton(&self.point.g.clone(), &active)?;
+        self.nu = update_penalty(self.nu, inf_norm(&out.lambda));
+        self.newton_steps += 1;
+        self.newton_active = Some(active);
+        Some(out)
+    }
+
+    /// Solves the EQP on `active` with constraint values `g` (exact Hessian, or the BFGS matrix).
+    fn newton(&mut self, g: &[f64], active: &ActiveSet) -> Option<QpOutput> {
+        let sp = self.sp;
+        let step = match self.hessian.mode {
+            HessianMode::Exact => {
+                if self.newton_active.is_none() {
+                    sp.hessian(&self.point.x, &self.lambda, false, &mut self.exact_hessian);
+                }
+                newton_step(
+                    sp,
+                    &self.point,
+                    g,
+                    active,
+                    &sp.hess_rows,
+                    &sp.hess_cols,
+                    &self.exact_hessian,
+                    &mut self.factorizations,
+                    true,
+                )
+            }
+            HessianMode::DampedBfgs => {
+                self.hessian.update(sp, &self.point.x, &self.lambda);
+                let h = &self.hessian;
+                newton_step(
+                    sp,
+                    &self.point,
+                    g,
+                    active,
+                    &h.rows,
+                    &h.cols,
+                    &h.values,
+                    &mut self.factorizations,
+                    true,
+                )
+            }
+        }?;
+        Some(QpOutput {
+            status: QpStatus::Solved,
+            d: step.d,
+            lambda: step.lambda,
+            z: step.z,
+            t: vec![],
+            iterations: 0,
+        })
     }
 
     /// The QP step at the current iterate: normal QP, elastic QP when that is inconsistent.
@@ -359,17 +462,33 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         let sp = self.sp;
         let tol = self.qp_tolerance(settings);
         let mut prox = 1e-8 + self.hessian.extra_diagonal;
+        // Steps longer than this are treated like an unbounded QP: the proximal term grows, a
+        // Levenberg-Marquardt safeguard for Hessians without curvature in some directions.
+        let max_step = 1e2 * (1.0 + inf_norm(&self.point.x));
+        let grad_norm = inf_norm(&self.point.grad).max(1e-8);
+        if self.elastic && theta <= settings.tolerance {
+            self.elastic = false;
+        }
         if !self.elastic {
-            for _ in 0..4 {
+            let mut best = None;
+            for _ in 0..6 {
                 let out = self.solve_qp(&self.point.g.clone(), prox, tol, time_left, None, false);
                 match out.status {
                     QpStatus::Solved => {
-                        self.nu = update_penalty(self.nu, inf_norm(&out.lambda));
-                        return Ok(out);
+                        let long = inf_norm(&out.d) > max_step;
+                        best = Some(out);
+                        if !long {
+                            break;
+                        }
+                        prox = (prox * 100.0).max(grad_norm / max_step);
                     }
-                    QpStatus::Unbounded => prox = prox * 1e3 + 1e-6,
+                    QpStatus::Unbounded => prox = (prox * 100.0).max(grad_norm / max_step),
                     QpStatus::Infeasible | QpStatus::Failed => break,
                 }
+            }
+            if let Some(out) = best {
+                self.nu = update_penalty(self.nu, inf_norm(&out.lambda));
+                return Ok(out);
             }
             self.elastic = true;
             self.rho = self.nu.max(10.0 * inf_norm(&self.lambda)).max(1.0);
@@ -406,10 +525,6 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             self.rho *= 10.0;
         }
         self.nu = self.nu.max(self.rho);
-        if theta <= settings.tolerance {
-            // Feasible again: leave elastic mode.
-            self.elastic = false;
-        }
         Ok(out)
     }
 
@@ -453,6 +568,21 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         let x = self.point.x.clone();
         let theta_lin = linearized_violation(sp, &self.point.g, &self.point.jac, &step.d);
         let dd = directional_derivative(dot(&self.point.grad, &step.d), nu, theta, theta_lin);
+        if settings.verbose {
+            eprintln!(
+                "     step: {} |d|={:.2e} D={:.2e} theta={:.2e} theta_lin={:.2e} nu={:.1e}",
+                if self.newton_active.is_some() {
+                    "newton"
+                } else {
+                    "qp"
+                },
+                inf_norm(&step.d),
+                dd,
+                theta,
+                theta_lin,
+                nu
+            );
+        }
         let dd = dd.min(-1e-16);
         let phi0 = merit(self.point.f, theta, nu);
         let mut trial = sp.new_point(x.clone());
@@ -481,11 +611,18 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 let mut jd = vec![0.0; sp.m];
                 sp.jac_mul(&self.point.jac, &step.d, &mut jd);
                 let shifted: Vec<f64> = (0..sp.m).map(|i| trial.g[i] - jd[i]).collect();
-                let prox = 1e-8 + self.hessian.extra_diagonal;
-                let tol = self.qp_tolerance(settings);
-                let rho = if self.elastic { Some(self.rho) } else { None };
-                let soc = self.solve_qp(&shifted, prox, tol, time_left, rho, false);
-                if soc.status == QpStatus::Solved {
+                let soc = match self.newton_active.clone() {
+                    Some(active) => self.newton(&shifted, &active),
+                    None => {
+                        let prox = 1e-8 + self.hessian.extra_diagonal;
+                        let tol = self.qp_tolerance(settings);
+                        let rho = if self.elastic { Some(self.rho) } else { None };
+                        Some(self.solve_qp(&shifted, prox, tol, time_left, rho, false))
+                    }
+                };
+                if let Some(soc) = soc
+                    && soc.status == QpStatus::Solved
+                {
                     let mut t2 = sp.new_point(x.iter().zip(&soc.d).map(|(a, b)| a + b).collect());
                     sp.eval_values(&mut t2);
                     let phi2 = merit(t2.f, sp.violation_l1(&t2.g), nu);
@@ -499,6 +636,14 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             if alpha * inf_norm(&step.d) < 1e-16 * (1.0 + inf_norm(&x)) {
                 break;
             }
+        }
+        // A step at the level of rounding errors cannot show decrease; take it with its
+        // multipliers and let the KKT test judge the point.
+        if inf_norm(&step.d) <= 1e-9 * (1.0 + inf_norm(&x)) {
+            let mut t = sp.new_point(x.iter().zip(&step.d).map(|(a, b)| a + b).collect());
+            sp.eval_values(&mut t);
+            self.accept(t, step, 1.0, old_grad_lag, &x);
+            return Some(1.0);
         }
         None
     }
@@ -606,6 +751,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             worst_violations,
             message,
             qp_solves: self.qp.solves,
+            newton_steps: self.newton_steps,
         }
     }
 }
