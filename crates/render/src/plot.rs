@@ -29,6 +29,23 @@ pub struct Panel {
 }
 
 /// A study plot: one x axis shared by stacked panels.
+///
+/// ```
+/// use motus_render::plot::{LinePlot, Panel, Series};
+/// let knee = Series {
+///     name: "Knee flexion R".into(),
+///     // The solve at 5 deg failed: the curve breaks there and a cross marks it.
+///     points: vec![(-5.0, Some(2.0)), (0.0, Some(4.5)), (5.0, None), (10.0, Some(12.0))],
+/// };
+/// let plot = LinePlot {
+///     title: "Orthosis study".into(),
+///     subtitle: None,
+///     x_label: "Right AFO angle (deg)".into(),
+///     panels: vec![Panel { y_label: "Angle (deg)".into(), series: vec![knee] }],
+/// };
+/// let svg = plot.to_svg();
+/// assert!(svg.starts_with("<svg") && svg.contains("Right AFO angle (deg)"));
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LinePlot {
     pub title: String,

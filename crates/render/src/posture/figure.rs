@@ -1435,8 +1435,13 @@ fn draw_activations(svg: &mut Svg, scene: &PostureScene, area: Rect) {
             .a("fill", "#222222"),
         "Muscle activation",
     );
-    for (i, (c, t)) in [(RIGHT, "Right"), (LEFT, "Left")].iter().enumerate() {
-        let lx = area.right() - 150.0 + 80.0 * i as f64;
+    let mut keys = vec![(RIGHT, "Right"), (LEFT, "Left")];
+    if scene.activations.iter().any(|g| g.midline.is_some()) {
+        keys.push((CENTRE, "Midline (trunk)"));
+    }
+    let n_keys = keys.len() as f64;
+    for (i, (c, t)) in keys.iter().enumerate() {
+        let lx = area.right() - 80.0 * n_keys - 70.0 * (n_keys - 2.0) + 80.0 * i as f64 + 10.0;
         svg.empty(
             El::new("rect")
                 .a("x", lx)
@@ -1486,6 +1491,18 @@ fn draw_activations(svg: &mut Svg, scene: &PostureScene, area: Rect) {
     );
     let n = scene.activations.len().max(1) as f64;
     let gw = area.width / n;
+    // Group labels: one font size for all, small enough that the longest word fits its slot.
+    let longest_word = scene
+        .activations
+        .iter()
+        .flat_map(|g| g.label.split_whitespace())
+        .map(|w| text_width(w, 10.5))
+        .fold(0.0, f64::max);
+    let label_font = if longest_word > gw - 4.0 {
+        (10.5 * (gw - 4.0) / longest_word).max(7.5)
+    } else {
+        10.5
+    };
     let bw = (gw * 0.34).min(26.0);
     for (i, g) in scene.activations.iter().enumerate() {
         let cx = area.left + gw * (i as f64 + 0.5);
@@ -1531,14 +1548,14 @@ fn draw_activations(svg: &mut Svg, scene: &PostureScene, area: Rect) {
                 &format!("{:.0}", pct),
             );
         }
-        let lines = wrap(&g.label, gw - 2.0, 10.5);
+        let lines = wrap(&g.label, gw - 2.0, label_font);
         for (k, l) in lines.iter().enumerate() {
             svg.text_el(
                 El::new("text")
                     .a("class", "group-label")
                     .a("x", cx)
                     .a("y", area.bottom() + 15.0 + 12.5 * k as f64)
-                    .a("font-size", 10.5)
+                    .a("font-size", label_font)
                     .a("text-anchor", "middle")
                     .a("fill", "#333333"),
                 l,
@@ -1553,7 +1570,7 @@ fn draw_activations(svg: &mut Svg, scene: &PostureScene, area: Rect) {
             .a("font-size", 12.5)
             .a("text-anchor", "middle")
             .a("fill", axes::AXIS),
-        "Muscle group (right and left leg)",
+        "Muscle group (right and left side)",
     );
     svg.end();
 }
