@@ -279,9 +279,11 @@ impl LinePlot {
             .collect();
         let (x_lo, x_hi) = min_max(&xs).unwrap_or((0.0, 1.0));
         let xticks = nice_ticks(x_lo, x_hi, 6);
+        // A little room beyond the outer ticks keeps markers at the ends off the frame.
+        let xpad = 0.03 * (xticks.hi - xticks.lo);
         let xmap = Linear {
-            d0: xticks.lo,
-            d1: xticks.hi,
+            d0: xticks.lo - xpad,
+            d1: xticks.hi + xpad,
             p0: PLOT_LEFT,
             p1: PLOT_RIGHT,
         };
@@ -300,9 +302,10 @@ impl LinePlot {
                 .collect();
             let (y_lo, y_hi) = min_max(&ys).unwrap_or((0.0, 1.0));
             let yticks = nice_ticks(y_lo, y_hi, 5);
+            let ypad = 0.04 * (yticks.hi - yticks.lo);
             let ymap = Linear {
-                d0: yticks.lo,
-                d1: yticks.hi,
+                d0: yticks.lo - ypad,
+                d1: yticks.hi + ypad,
                 p0: bottom,
                 p1: top,
             };

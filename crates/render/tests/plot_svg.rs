@@ -253,3 +253,56 @@ fn bad_points_are_named() {
     assert_eq!(empty.validate().unwrap_err().field, "panels");
     Document::parse(&empty.to_svg()).expect("still a document");
 }
+
+#[test]
+fn degenerate_inputs_still_draw() {
+    let series = |points: Vec<(f64, Option<f64>)>| Series {
+        name: "s".to_owned(),
+        points,
+    };
+    for panel_series in [
+        vec![],
+        vec![series(vec![(1.0, None), (2.0, None)])],
+        vec![series(vec![(3.0, Some(7.0))])],
+        vec![series(vec![(0.0, Some(5.0)), (1.0, Some(5.0))])],
+    ] {
+        let plot = LinePlot {
+            title: "edge".to_owned(),
+            subtitle: None,
+            x_label: "x (deg)".to_owned(),
+            panels: vec![Panel {
+                y_label: "y (deg)".to_owned(),
+                series: panel_series.clone(),
+            }],
+        };
+        let svg = plot.to_svg();
+        let doc = Document::parse(&svg).expect("well formed");
+        let yaxis = doc.descendants().find(|n| has_class(n, "y-axis")).unwrap();
+        let t = ticks_of(yaxis);
+        assert!(t.len() >= 2, "{panel_series:?}: {t:?}");
+        for (x, y) in panel_series.iter().flat_map(|s| &s.points) {
+            if let Some(y) = y {
+                assert!(*y >= t[0] && *y <= *t.last().unwrap());
+            }
+            let _ = x;
+        }
+        // A lone point is a marker without a line.
+        let lines = doc
+            .descendants()
+            .filter(|n| has_class(n, "series-line"))
+            .count();
+        let markers = doc
+            .descendants()
+            .filter(|n| {
+                has_class(n, "marker") && n.parent().is_some_and(|p| has_class(&p, "series"))
+            })
+            .count();
+        let valued = panel_series
+            .iter()
+            .flat_map(|s| &s.points)
+            .filter(|p| p.1.is_some())
+            .count();
+        assert_eq!(markers, valued);
+        assert_eq!(lines, usize::from(valued >= 2));
+    }
+}

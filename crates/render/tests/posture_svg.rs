@@ -19,7 +19,7 @@ fn has_class(n: &Node, class: &str) -> bool {
 
 fn view<'a>(doc: &'a Document<'a>, id: &str) -> Node<'a, 'a> {
     doc.descendants()
-        .find(|n| n.attribute("id") == Some(id))
+        .find(|n| n.attribute("data-view") == Some(id))
         .unwrap_or_else(|| panic!("no view {id}"))
 }
 

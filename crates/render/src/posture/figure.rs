@@ -376,7 +376,7 @@ fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, title: &str
         ViewKind::Frontal => "frontal",
         ViewKind::Top => "top",
     };
-    svg.start(El::new("g").a("class", "view").a("id", id));
+    svg.start(El::new("g").a("class", "view").a("data-view", id));
     panel_title(svg, view.area, title);
 
     // Axes with the same metric ticks in both views.
@@ -982,7 +982,7 @@ fn arrow(svg: &mut Svg, from: (f64, f64), to: (f64, f64), colour: &str, side: Si
 }
 
 fn draw_top_view(svg: &mut Svg, scene: &PostureScene, view: &View) {
-    svg.start(El::new("g").a("class", "view").a("id", "top"));
+    svg.start(El::new("g").a("class", "view").a("data-view", "top"));
     panel_title(svg, view.area, "Base of support (from above)");
     let hmap = view.hmap();
     let vmap = view.vmap();
