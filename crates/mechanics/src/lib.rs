@@ -1,1 +1,406 @@
-//! placeholder
+//! `motus-mechanics`: rigid-body kinematics generic over the scalar type, so that automatic
+//! differentiation (num-dual) runs through it (layer 2 of DESIGN.md).
+//!
+//! This crate holds the 3D pieces the posture model needs (thesis sect. 2.1.1, 2.8.1): vectors,
+//! rotation matrices from axis-angle pairs (Rodrigues' formula), rigid frames, and forward
+//! kinematics of a tree of joints whose rotations are applied successively about body-fixed axes
+//! (the convention of OpenSim's `CustomJoint` spatial transforms used by gait2392). Everything is
+//! written once for any `D: DualNum<Primitive = f64> + Copy` (plain `f64` included).
+
+use num_dual::DualNum;
+use std::ops::{Add, Mul, Neg, Sub};
+
+/// A 3-vector over the scalar `D`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct V3<D> {
+    pub x: D,
+    pub y: D,
+    pub z: D,
+}
+
+impl<D: DualNum<Primitive = f64> + Copy> V3<D> {
+    pub fn new(x: D, y: D, z: D) -> Self {
+        V3 { x, y, z }
+    }
+    /// A constant vector.
+    pub fn c(v: [f64; 3]) -> Self {
+        V3 {
+            x: D::from(v[0]),
+            y: D::from(v[1]),
+            z: D::from(v[2]),
+        }
+    }
+    pub fn zero() -> Self {
+        Self::c([0.0; 3])
+    }
+    pub fn dot(&self, o: &Self) -> D {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    pub fn cross(&self, o: &Self) -> Self {
+        V3 {
+            x: self.y * o.z - self.z * o.y,
+            y: self.z * o.x - self.x * o.z,
+            z: self.x * o.y - self.y * o.x,
+        }
+    }
+    pub fn scale(&self, s: D) -> Self {
+        V3 {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+    pub fn scale_f(&self, s: f64) -> Self {
+        V3 {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+    pub fn norm(&self) -> D {
+        self.dot(self).sqrt()
+    }
+    pub fn as_array(&self) -> [D; 3] {
+        [self.x, self.y, self.z]
+    }
+    /// The real (f64) part.
+    pub fn re(&self) -> [f64; 3] {
+        [self.x.re(), self.y.re(), self.z.re()]
+    }
+}
+
+impl<D: DualNum<Primitive = f64> + Copy> Add for V3<D> {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        V3 {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+}
+impl<D: DualNum<Primitive = f64> + Copy> Sub for V3<D> {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        V3 {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+}
+impl<D: DualNum<Primitive = f64> + Copy> Neg for V3<D> {
+    type Output = Self;
+    fn neg(self) -> Self {
+        V3 {
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
+    }
+}
+
+/// A 3x3 matrix over `D`, row-major (`m[row][col]`); used for rotations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct M3<D> {
+    pub m: [[D; 3]; 3],
+}
+
+impl<D: DualNum<Primitive = f64> + Copy> M3<D> {
+    pub fn identity() -> Self {
+        let (o, z) = (D::from(1.0), D::from(0.0));
+        M3 {
+            m: [[o, z, z], [z, o, z], [z, z, o]],
+        }
+    }
+    /// A constant matrix.
+    pub fn c(m: [[f64; 3]; 3]) -> Self {
+        M3 {
+            m: m.map(|r| r.map(D::from)),
+        }
+    }
+    /// Rotation by `angle` (rad) about the unit `axis` (normalized here), Rodrigues' formula
+    /// `R = I + sin(a) K + (1 - cos(a)) K^2` with `K` the cross-product matrix of the axis.
+    pub fn axis_angle(axis: [f64; 3], angle: D) -> Self {
+        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+        let [x, y, z] = [axis[0] / n, axis[1] / n, axis[2] / n];
+        let (s, c) = (angle.sin(), angle.cos());
+        let v = D::from(1.0) - c;
+        M3 {
+            m: [
+                [c + v * (x * x), v * (x * y) - s * z, v * (x * z) + s * y],
+                [v * (y * x) + s * z, c + v * (y * y), v * (y * z) - s * x],
+                [v * (z * x) - s * y, v * (z * y) + s * x, c + v * (z * z)],
+            ],
+        }
+    }
+    pub fn transpose(&self) -> Self {
+        let m = &self.m;
+        M3 {
+            m: [
+                [m[0][0], m[1][0], m[2][0]],
+                [m[0][1], m[1][1], m[2][1]],
+                [m[0][2], m[1][2], m[2][2]],
+            ],
+        }
+    }
+    pub fn mul_v(&self, v: &V3<D>) -> V3<D> {
+        let m = &self.m;
+        V3 {
+            x: m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z,
+            y: m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
+            z: m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z,
+        }
+    }
+    /// `self * [v]` for a constant vector.
+    pub fn mul_c(&self, v: [f64; 3]) -> V3<D> {
+        let m = &self.m;
+        V3 {
+            x: m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+            y: m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+            z: m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+        }
+    }
+    /// Column `j` (the image of the `j`-th unit vector).
+    pub fn col(&self, j: usize) -> V3<D> {
+        V3 {
+            x: self.m[0][j],
+            y: self.m[1][j],
+            z: self.m[2][j],
+        }
+    }
+    pub fn re(&self) -> [[f64; 3]; 3] {
+        self.m.map(|r| r.map(|v| v.re()))
+    }
+}
+
+impl<D: DualNum<Primitive = f64> + Copy> Mul for M3<D> {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        let mut m = [[D::from(0.0); 3]; 3];
+        for (i, row) in m.iter_mut().enumerate() {
+            for (j, e) in row.iter_mut().enumerate() {
+                *e = self.m[i][0] * o.m[0][j] + self.m[i][1] * o.m[1][j] + self.m[i][2] * o.m[2][j];
+            }
+        }
+        M3 { m }
+    }
+}
+
+/// A rigid frame: orientation `r` (child axes in parent coordinates) and origin `p`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame<D> {
+    pub r: M3<D>,
+    pub p: V3<D>,
+}
+
+impl<D: DualNum<Primitive = f64> + Copy> Frame<D> {
+    pub fn identity() -> Self {
+        Frame {
+            r: M3::identity(),
+            p: V3::zero(),
+        }
+    }
+    /// A point given in this frame, in parent coordinates.
+    pub fn point(&self, local: &V3<D>) -> V3<D> {
+        self.r.mul_v(local) + self.p
+    }
+    /// A constant point given in this frame, in parent coordinates.
+    pub fn point_c(&self, local: [f64; 3]) -> V3<D> {
+        self.r.mul_c(local) + self.p
+    }
+    /// `self * child`: the child frame (given in this frame) in parent coordinates.
+    pub fn compose(&self, child: &Frame<D>) -> Frame<D> {
+        Frame {
+            r: self.r * child.r,
+            p: self.point(&child.p),
+        }
+    }
+    pub fn inverse(&self) -> Frame<D> {
+        let rt = self.r.transpose();
+        Frame {
+            r: rt,
+            p: -rt.mul_v(&self.p),
+        }
+    }
+}
+
+/// One joint of a kinematic tree: the child body's frame sits at `offset` in the parent body's
+/// frame and is rotated successively about `axes` (each expressed in the frame produced by the
+/// previous rotations, i.e. body-fixed), one generalized coordinate per axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Parent body index (`None`: the ground).
+    pub parent: Option<usize>,
+    /// Joint centre in the parent body frame.
+    pub offset: [f64; 3],
+    /// Unit rotation axes, applied in order.
+    pub axes: Vec<[f64; 3]>,
+    /// Index of the first coordinate of this joint in the coordinate vector.
+    pub first_coordinate: usize,
+}
+
+/// The pose of a body and the world axes of its joint's coordinates.
+#[derive(Debug, Clone)]
+pub struct BodyPose<D> {
+    /// Body frame in ground coordinates.
+    pub frame: Frame<D>,
+    /// Joint centre (ground).
+    pub joint_centre: V3<D>,
+    /// For each coordinate of the joint, its rotation axis in ground coordinates.
+    pub axes: Vec<V3<D>>,
+}
+
+/// Forward kinematics of a tree given in topological order (every parent before its children).
+/// `base` is the frame of the ground (e.g. a floating base placed by translation coordinates).
+pub fn forward_kinematics<D: DualNum<Primitive = f64> + Copy>(
+    joints: &[Joint],
+    q: &[D],
+    base: &Frame<D>,
+) -> Vec<BodyPose<D>> {
+    let mut out: Vec<BodyPose<D>> = Vec::with_capacity(joints.len());
+    for (b, j) in joints.iter().enumerate() {
+        let parent = match j.parent {
+            Some(p) => {
+                assert!(p < b, "joint {b}: parent {p} must come first");
+                out[p].frame
+            }
+            None => *base,
+        };
+        let centre = parent.point_c(j.offset);
+        let mut r = parent.r;
+        let mut axes = Vec::with_capacity(j.axes.len());
+        for (k, a) in j.axes.iter().enumerate() {
+            axes.push(r.mul_c(*a));
+            r = r * M3::axis_angle(*a, q[j.first_coordinate + k]);
+        }
+        out.push(BodyPose {
+            frame: Frame { r, p: centre },
+            joint_centre: centre,
+            axes,
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::Dual64;
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+    }
+
+    #[test]
+    fn rodrigues_is_orthonormal_and_matches_known_rotations() {
+        let r = M3::<f64>::axis_angle([0.3, -0.5, 0.8], 0.7);
+        let rtr = r.transpose() * r;
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!(close(rtr.m[i][j], if i == j { 1.0 } else { 0.0 }, 1e-14));
+            }
+        }
+        // 90 deg about z takes x to y.
+        let rz = M3::<f64>::axis_angle([0.0, 0.0, 1.0], std::f64::consts::FRAC_PI_2);
+        let v = rz.mul_c([1.0, 0.0, 0.0]).re();
+        assert!(close(v[0], 0.0, 1e-15) && close(v[1], 1.0, 1e-15) && close(v[2], 0.0, 1e-15));
+        // The axis is invariant.
+        let a = r.mul_c([0.3, -0.5, 0.8]).re();
+        assert!(close(a[0], 0.3, 1e-14) && close(a[1], -0.5, 1e-14) && close(a[2], 0.8, 1e-14));
+    }
+
+    #[test]
+    fn rotations_about_one_axis_add() {
+        let ax = [0.1, 0.9, -0.2];
+        let a = M3::<f64>::axis_angle(ax, 0.4) * M3::axis_angle(ax, -1.1);
+        let b = M3::<f64>::axis_angle(ax, -0.7);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!(close(a.m[i][j], b.m[i][j], 1e-14));
+            }
+        }
+    }
+
+    #[test]
+    fn frame_inverse_and_compose() {
+        let f = Frame {
+            r: M3::<f64>::axis_angle([1.0, 2.0, 3.0], 0.9),
+            p: V3::c([0.1, -0.2, 0.3]),
+        };
+        let id = f.compose(&f.inverse());
+        let p = id.point_c([0.4, 0.5, -0.6]).re();
+        assert!(close(p[0], 0.4, 1e-14) && close(p[1], 0.5, 1e-14) && close(p[2], -0.6, 1e-14));
+    }
+
+    fn chain() -> Vec<Joint> {
+        vec![
+            Joint {
+                parent: None,
+                offset: [0.0, 1.0, 0.0],
+                axes: vec![[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]],
+                first_coordinate: 0,
+            },
+            Joint {
+                parent: Some(0),
+                offset: [0.0, -0.5, 0.0],
+                axes: vec![[0.0, 0.0, 1.0]],
+                first_coordinate: 2,
+            },
+        ]
+    }
+
+    #[test]
+    fn planar_chain_positions_are_exact() {
+        // With the x rotation at zero the chain is planar: the knee of a 1 m high "hip".
+        let q = [0.3, 0.0, -0.5];
+        let poses = forward_kinematics(&chain(), &q, &Frame::identity());
+        let p = poses[1].frame.point_c([0.0, -0.4, 0.0]).re();
+        let (a1, a2) = (0.3f64, 0.3f64 - 0.5);
+        let expect = [
+            0.5 * a1.sin() + 0.4 * a2.sin(),
+            1.0 - 0.5 * a1.cos() - 0.4 * a2.cos(),
+        ];
+        assert!(
+            close(p[0], expect[0], 1e-14) && close(p[1], expect[1], 1e-14) && p[2].abs() < 1e-15
+        );
+    }
+
+    #[test]
+    fn axis_of_a_coordinate_is_the_derivative_direction() {
+        // d p / d q_k = axis_k x (p - centre_k): checked with dual numbers against the FK axes.
+        let joints = chain();
+        let q0 = [0.3, 0.2, -0.5];
+        let poses = forward_kinematics(&joints, &q0, &Frame::identity());
+        let local = [0.05, -0.4, 0.02];
+        let p = poses[1].frame.point_c(local);
+        for k in 0..3 {
+            let qd: Vec<Dual64> = q0
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| {
+                    if i == k {
+                        Dual64::from(v).derivative()
+                    } else {
+                        Dual64::from(v)
+                    }
+                })
+                .collect();
+            let pd = forward_kinematics(&joints, &qd, &Frame::identity())[1]
+                .frame
+                .point_c(local);
+            let (body, idx) = if k < 2 { (0, k) } else { (1, 0) };
+            let axis = poses[body].axes[idx];
+            let expect = axis.cross(&(p - poses[body].joint_centre)).re();
+            let got = [pd.x.eps, pd.y.eps, pd.z.eps];
+            for i in 0..3 {
+                assert!(
+                    close(got[i], expect[i], 1e-13),
+                    "k {k} i {i}: {} vs {}",
+                    got[i],
+                    expect[i]
+                );
+            }
+        }
+    }
+}

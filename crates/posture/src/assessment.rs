@@ -526,7 +526,7 @@ pub mod reference {
     /// Standing height of the generic gait2392 subject the lengths below belong to, m.
     pub const HEIGHT_M: f64 = 1.80;
     /// Mass of the generic gait2392 subject, kg (sum of its bodies).
-    pub const MASS_KG: f64 = 75.1737;
+    pub const MASS_KG: f64 = 75.1646;
     /// Thigh (hip to knee centre), m (gait2392 femur).
     pub const THIGH_M: f64 = 0.3958;
     /// Shank (knee to ankle centre), m (gait2392 tibia).
@@ -536,7 +536,7 @@ pub mod reference {
     /// Distance between the hip joint centres, m (2 x 0.0835).
     pub const PELVIS_WIDTH_M: f64 = 0.167;
     /// Lumbar joint to top of head, m.
-    pub const TRUNK_M: f64 = 0.78;
+    pub const TRUNK_M: f64 = 0.765;
 }
 
 impl Assessment {

@@ -1,6 +1,14 @@
 //! `motus-posture`: the static 3D standing posture model of Paper 1 (thesis sect. 2.5.1, 2.8.1),
 //! its patient assessment, its NLP and its outputs.
 //!
+//! * [`assessment`]: the patient assessment (JSON contract, validation).
+//! * [`curves`]: smooth maximum-moment curves of the 15 muscle groups per leg.
+//! * [`model`]: the 8-segment, 21-dof model scaled to a subject.
+//! * [`problem`]: the NLP (unknowns, equilibrium and contact constraints, cost) as AD elements.
+//! * [`geometry`]: whole-body kinematics for results and checks.
+//! * [`solve`](mod@solve): the entry point [`solve()`] and the result types.
+//! * [`mot`]: the posture as an OpenSim motion file.
+//!
 //! The muscle and segment data derive from the OpenSim model gait2392 (Delp et al. 1990;
 //! Anderson and Pandy 1999, 2001; Yamaguchi and Zajac 1989; OpenSim port by Thelen, Seth,
 //! Anderson and Delp; CC BY 3.0): Delp S.L. et al., "An interactive graphics-based model of the
@@ -8,5 +16,12 @@
 //! 1990. See `data/README.md`.
 
 pub mod assessment;
+pub mod curves;
+pub mod geometry;
+pub mod model;
+pub mod mot;
+pub mod problem;
+pub mod solve;
 
 pub use assessment::{Assessment, FieldError};
+pub use solve::{Control, Outcome, PostureResult, SolveOptions, WarmStart, solve};

@@ -1,0 +1,514 @@
+//! The 8-segment, 21-dof standing model of Paper 1 (thesis sect. 2.8.1, Fig. 2.3), scaled to a
+//! subject.
+//!
+//! Segments: pelvis, HAT (head-arms-trunk, gait2392 `torso`), and per side thigh (`femur`),
+//! shank (`tibia`) and foot (`calcn` + `toes`, with the 0.1 kg `talus` as a point mass at the
+//! ankle centre). Coordinates, axes and sign conventions are gait2392's (Delp et al. 1990): the
+//! pelvis is a floating base (tilt about z, list about x, rotation about y, applied body-fixed in
+//! that order, then translations), hips are ball joints (flexion z, adduction x, rotation y, the
+//! left axes mirrored), knees hinges about z (extension positive; the gait2392 knee's small
+//! coupled translation is left out: fixed hinge at the femur length), the ankle and subtalar
+//! joints turn about gait2392's oblique axes, the lumbar joint is a ball joint (extension z,
+//! bending x, rotation y) at gait2392's `back` joint. The `mtp` joint is locked at 0.
+//!
+//! Scaling: every length scales with `height / 1.80 m` (the generic gait2392 subject), masses
+//! with `mass / 75.17 kg`; measured segment lengths override their segment's length factor, a
+//! leg-length difference shortens the shank of the shorter leg. Muscle strength scales with
+//! `mass * height` (moments of gravity scale the same way, so a scaled subject of normal
+//! strength needs the same activations).
+
+use crate::assessment::{Assessment, Orthosis, reference};
+use crate::curves::{self, GroupCurve, LegCoord};
+use motus_mechanics::{BodyPose, Frame, Joint, M3, V3, forward_kinematics};
+use num_dual::DualNum;
+
+const SEGMENTS_CSV: &str = include_str!("../data/gait2392_segments.csv");
+
+/// Gravitational acceleration, m/s^2.
+pub const G: f64 = 9.80665;
+
+/// The 21 coordinate names in model order (gait2392 names, `mtp` left out).
+pub const COORDINATES: [&str; 21] = [
+    "pelvis_tilt",
+    "pelvis_list",
+    "pelvis_rotation",
+    "pelvis_tx",
+    "pelvis_ty",
+    "pelvis_tz",
+    "hip_flexion_r",
+    "hip_adduction_r",
+    "hip_rotation_r",
+    "knee_angle_r",
+    "ankle_angle_r",
+    "subtalar_angle_r",
+    "hip_flexion_l",
+    "hip_adduction_l",
+    "hip_rotation_l",
+    "knee_angle_l",
+    "ankle_angle_l",
+    "subtalar_angle_l",
+    "lumbar_extension",
+    "lumbar_bending",
+    "lumbar_rotation",
+];
+
+/// Index of the first leg coordinate of side `s` (0 right, 1 left).
+pub const fn leg_start(s: usize) -> usize {
+    6 + 6 * s
+}
+/// Index of the first lumbar coordinate.
+pub const LUMBAR: usize = 18;
+/// Whether coordinate `i` is a translation (metres).
+pub fn is_translation(i: usize) -> bool {
+    (3..6).contains(&i)
+}
+
+/// Trunk actuators of the lumbar joint: (name, lumbar coordinate 0-2, sign, max moment N m at
+/// gait2392 size). The thesis model needs the lumbar joint actuated (DESIGN.md) but Table 2.1
+/// has only leg groups; these six lumped trunk groups act each about one lumbar coordinate with
+/// a constant maximum moment, round values of the order of healthy adults' isometric trunk
+/// strength (extension about 200 N m, flexion and lateral flexion about 150 N m, axial rotation
+/// about 80 N m). Their activations enter the cost like the leg groups'.
+pub const TRUNK_GROUPS: [(&str, usize, f64, f64); 6] = [
+    ("trunk_extensors", 0, 1.0, 200.0),
+    ("trunk_flexors", 0, -1.0, 150.0),
+    ("trunk_right_lateral_flexors", 1, 1.0, 150.0),
+    ("trunk_left_lateral_flexors", 1, -1.0, 150.0),
+    ("trunk_left_rotators", 2, 1.0, 80.0),
+    ("trunk_right_rotators", 2, -1.0, 80.0),
+];
+
+/// Passive joint moment near a range-of-motion limit: `k exp(-(q - lo)/w) - k exp(-(hi - q)/w)`
+/// (the double-exponential form of Riener and Edrich 1999 / Amankwah et al. 2004, with one
+/// stiffness per joint): `k` N m at the limit (gait2392 size), falling e-fold every `w`.
+pub const PASSIVE_K_NM: f64 = 5.0;
+/// Decay angle of the passive moment, rad (5 deg).
+pub const PASSIVE_W_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// Stop of an articulated AFO: a stiff one-sided spring, `k_stop * w * softplus((stop - q)/w)`,
+/// smoothed over `w` = 1 deg; stiffness 5 N m/deg (a stiff AFO; typical AFOs measure
+/// 0.5-5 N m/deg).
+pub const AFO_STOP_NM_PER_DEG: f64 = 5.0;
+pub const AFO_STOP_W_RAD: f64 = std::f64::consts::PI / 180.0;
+
+/// Coefficient of friction between shoe and floor (pyramid half-width).
+pub const FRICTION: f64 = 0.6;
+
+/// One leg's geometry (in the gait2392 body frames, scaled) and mass properties.
+#[derive(Debug, Clone)]
+pub struct Leg {
+    /// +1 right, -1 left (mirrors z).
+    pub sign: f64,
+    pub joints: [Joint; 4],
+    pub mass: [f64; 4],
+    /// COM of femur, tibia, talus, foot in their body frames.
+    pub com: [[f64; 3]; 4],
+    /// The sole frame in the calcn frame (origin: heel midpoint on the sole; axes as calcn).
+    pub sole_origin: [f64; 3],
+    /// Contact points in the sole frame: heel medial, heel lateral, ball medial, ball lateral.
+    pub contacts: [[f64; 3]; 4],
+    /// MTP (ball) centre and toe tip in the calcn frame (for drawing).
+    pub mtp: [f64; 3],
+    pub toe_tip: [f64; 3],
+    /// Heel lift under the heel, m, and the resulting sole pitch (rad, toes down).
+    pub heel_lift: f64,
+    pub tilt: f64,
+    /// Lengths actually used (m).
+    pub thigh: f64,
+    pub shank: f64,
+    pub foot: f64,
+}
+
+/// Bounds (rad or m) and passive-limit parameters of every coordinate.
+#[derive(Debug, Clone)]
+pub struct Bounds {
+    pub lower: [f64; 21],
+    pub upper: [f64; 21],
+}
+
+/// The subject-specific model.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub mass: f64,
+    pub height: f64,
+    pub body_weight: f64,
+    /// Pelvis, torso (HAT) masses and COMs in their frames.
+    pub pelvis_mass: f64,
+    pub pelvis_com: [f64; 3],
+    pub torso_mass: f64,
+    pub torso_com: [f64; 3],
+    /// Lumbar joint centre in the pelvis frame.
+    pub lumbar_offset: [f64; 3],
+    /// Top of the head in the torso frame.
+    pub head_top: [f64; 3],
+    pub legs: [Leg; 2],
+    pub bounds: Bounds,
+    /// Strength factor per side and group (assessment x 1).
+    pub strength: [[f64; 15]; 2],
+    /// Scale of moments (strength and passive): `mass * height / (75.17 * 1.80)`.
+    pub moment_scale: f64,
+    pub orthoses: [Orthosis; 2],
+    /// Leg-length difference (right minus left), m.
+    pub leg_length_difference: f64,
+}
+
+struct SegmentRow {
+    mass: f64,
+    com: [f64; 3],
+}
+
+fn segment(name: &str) -> SegmentRow {
+    for line in SEGMENTS_CSV.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        if f[0] == name {
+            let p = |i: usize| {
+                f[i].parse::<f64>()
+                    .expect("number in gait2392_segments.csv")
+            };
+            return SegmentRow {
+                mass: p(1),
+                com: [p(3), p(4), p(5)],
+            };
+        }
+    }
+    panic!("segment {name} missing in gait2392_segments.csv")
+}
+
+fn scale3(v: [f64; 3], k: [f64; 3]) -> [f64; 3] {
+    [v[0] * k[0], v[1] * k[1], v[2] * k[2]]
+}
+
+impl Model {
+    /// Builds the model of a (validated) assessment.
+    pub fn new(a: &Assessment) -> Model {
+        let an = &a.anthropometry;
+        let kh = an.height_m / reference::HEIGHT_M;
+        let km = an.mass_kg / reference::MASS_KG;
+        let sl = &an.segment_lengths_m;
+        let lld = an.leg_length_difference_mm / 1000.0;
+        let pelvis = segment("pelvis");
+        let torso = segment("torso");
+        let kw = sl
+            .pelvis_width
+            .map(|w| w / reference::PELVIS_WIDTH_M)
+            .unwrap_or(kh);
+        let ktr = sl.trunk.map(|t| t / reference::TRUNK_M).unwrap_or(kh);
+
+        let mut legs = Vec::new();
+        for s in 0..2 {
+            let sign = if s == 0 { 1.0 } else { -1.0 };
+            let (thigh_m, shank_m, foot_m) = if s == 0 {
+                (sl.thigh_r, sl.shank_r, sl.foot_r)
+            } else {
+                (sl.thigh_l, sl.shank_l, sl.foot_l)
+            };
+            let thigh = thigh_m.unwrap_or(reference::THIGH_M * kh);
+            let mut shank = shank_m.unwrap_or(reference::SHANK_M * kh);
+            // The shorter leg loses the difference in its shank.
+            if (s == 0 && lld < 0.0) || (s == 1 && lld > 0.0) {
+                shank -= lld.abs();
+            }
+            let foot = foot_m.unwrap_or(reference::FOOT_M * kh);
+            let kt = thigh / reference::THIGH_M;
+            let ks = shank / reference::SHANK_M;
+            let kf = foot / reference::FOOT_M;
+            let z = |v: [f64; 3]| [v[0], v[1], v[2] * sign];
+            let femur = segment("femur_r");
+            let tibia = segment("tibia_r");
+            let talus = segment("talus_r");
+            let calcn = segment("calcn_r");
+            let toes = segment("toes_r");
+            let mtp = [0.1788, -0.002, 0.00108];
+            let toes_com = [
+                mtp[0] + toes.com[0],
+                mtp[1] + toes.com[1],
+                mtp[2] + toes.com[2],
+            ];
+            let fm = calcn.mass + toes.mass;
+            let foot_com = [
+                (calcn.mass * calcn.com[0] + toes.mass * toes_com[0]) / fm,
+                (calcn.mass * calcn.com[1] + toes.mass * toes_com[1]) / fm,
+                (calcn.mass * calcn.com[2] + toes.mass * toes_com[2]) / fm,
+            ];
+            let hip_axes = vec![[0.0, 0.0, 1.0], [sign, 0.0, 0.0], [0.0, sign, 0.0]];
+            let ankle_axis = [-0.10501355 * sign, -0.17402245 * sign, 0.97912632];
+            let subtalar_axis = [0.78717961 * sign, 0.60474746 * sign, -0.12094949];
+            let first = leg_start(s);
+            let joints = [
+                Joint {
+                    parent: None,
+                    offset: [-0.0707 * kh, -0.0661 * kh, 0.0835 * kw * sign],
+                    axes: hip_axes,
+                    first_coordinate: first,
+                },
+                Joint {
+                    parent: Some(0),
+                    offset: [0.0, -thigh, 0.0],
+                    axes: vec![[0.0, 0.0, 1.0]],
+                    first_coordinate: first + 3,
+                },
+                Joint {
+                    parent: Some(1),
+                    offset: [0.0, -shank, 0.0],
+                    axes: vec![ankle_axis],
+                    first_coordinate: first + 4,
+                },
+                Joint {
+                    parent: Some(2),
+                    offset: z(scale3([-0.04877, -0.04195, 0.00792], [kf, kf, kf])),
+                    axes: vec![subtalar_axis],
+                    first_coordinate: first + 5,
+                },
+            ];
+            // Sole: 2 cm below the calcn origin (gait2392 stands at pelvis_ty 0.95 with the calcn
+            // origin 1.6 cm above the floor). Heel points 1 cm ahead of the calcn origin, ball
+            // points under the first and fifth metatarsal heads.
+            let sole_y = -0.02 * kf;
+            let sole_origin = [0.01 * kf, sole_y, 0.0];
+            let contacts = [
+                z([0.0, 0.0, -0.022 * kf]),
+                z([0.0, 0.0, 0.025 * kf]),
+                z([0.17 * kf, 0.0, -0.035 * kf]),
+                z([0.145 * kf, 0.0, 0.040 * kf]),
+            ];
+            let heel_lift = if s == 0 {
+                a.heel_lift_mm.right
+            } else {
+                a.heel_lift_mm.left
+            } / 1000.0;
+            let heel_to_ball = 0.5 * (contacts[2][0] + contacts[3][0]);
+            let tilt = (heel_lift / heel_to_ball).asin();
+            legs.push(Leg {
+                sign,
+                joints,
+                mass: [femur.mass * km, tibia.mass * km, talus.mass * km, fm * km],
+                com: [
+                    scale3(femur.com, [kt, kt, kt]),
+                    scale3(tibia.com, [ks, ks, ks]),
+                    [0.0, 0.0, 0.0],
+                    z(scale3(foot_com, [kf, kf, kf])),
+                ],
+                sole_origin,
+                contacts,
+                mtp: z(scale3(mtp, [kf, kf, kf])),
+                toe_tip: z([0.25 * kf, sole_y, 0.0]),
+                heel_lift,
+                tilt,
+                thigh,
+                shank,
+                foot,
+            });
+        }
+        let legs: [Leg; 2] = [legs[0].clone(), legs[1].clone()];
+
+        let d = |x: f64| x.to_radians();
+        let mut lower = [0.0; 21];
+        let mut upper = [0.0; 21];
+        // Pelvis: generous limits (the feet decide); translations free within a box.
+        let pel = [(-45.0, 45.0), (-30.0, 30.0), (-60.0, 60.0)];
+        for i in 0..3 {
+            lower[i] = d(pel[i].0);
+            upper[i] = d(pel[i].1);
+        }
+        lower[3] = -1.0;
+        upper[3] = 1.0;
+        lower[4] = 0.2 * kh;
+        upper[4] = 1.5 * kh;
+        lower[5] = -1.0;
+        upper[5] = 1.0;
+        for (s, rom) in [&a.rom_deg.right, &a.rom_deg.left].into_iter().enumerate() {
+            for (k, (lo, hi)) in rom.coordinate_bounds_deg().into_iter().enumerate() {
+                lower[leg_start(s) + k] = d(lo);
+                upper[leg_start(s) + k] = d(hi);
+            }
+        }
+        // Lumbar: typical adult lumbar range (flexion 50, extension 25, bending 25, rotation 30).
+        let lum = [(-50.0, 25.0), (-25.0, 25.0), (-30.0, 30.0)];
+        for i in 0..3 {
+            lower[LUMBAR + i] = d(lum[i].0);
+            upper[LUMBAR + i] = d(lum[i].1);
+        }
+
+        let mut strength = [[0.0; 15]; 2];
+        for g in 0..15 {
+            strength[0][g] = a.strength.right.group_factor(g + 1);
+            strength[1][g] = a.strength.left.group_factor(g + 1);
+        }
+        let mass = an.mass_kg;
+        Model {
+            mass,
+            height: an.height_m,
+            body_weight: mass * G,
+            pelvis_mass: pelvis.mass * km,
+            pelvis_com: scale3(pelvis.com, [kh, kh, kh]),
+            torso_mass: torso.mass * km,
+            torso_com: scale3(torso.com, [ktr, ktr, ktr]),
+            lumbar_offset: [-0.1007 * kh, 0.0815 * kh, 0.0],
+            head_top: [0.0, reference::TRUNK_M * ktr, 0.0],
+            legs,
+            bounds: Bounds { lower, upper },
+            strength,
+            moment_scale: an.mass_kg * an.height_m / (reference::MASS_KG * reference::HEIGHT_M),
+            orthoses: [a.orthoses.right.clone(), a.orthoses.left.clone()],
+            leg_length_difference: lld,
+        }
+    }
+
+    /// Total mass of the model's segments (equals the subject's mass).
+    pub fn total_mass(&self) -> f64 {
+        self.pelvis_mass
+            + self.torso_mass
+            + self
+                .legs
+                .iter()
+                .map(|l| l.mass.iter().sum::<f64>())
+                .sum::<f64>()
+    }
+
+    /// Standing pelvis height at all-zero coordinates (sole on the floor, no heel lift).
+    pub fn neutral_pelvis_height(&self, s: usize) -> f64 {
+        let poses = self.leg_poses::<f64>(s, &[0.0; 21], &Frame::identity());
+        -poses[3].frame.point_c(self.legs[s].sole_origin).y
+    }
+
+    /// Poses of femur, tibia, talus, calcn of side `s` given the pelvis frame `pelvis`.
+    pub fn leg_poses<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        s: usize,
+        q: &[D],
+        pelvis: &Frame<D>,
+    ) -> Vec<BodyPose<D>> {
+        forward_kinematics(&self.legs[s].joints, q, pelvis)
+    }
+
+    /// Passive moment (N m) of coordinate `i` (a leg or lumbar coordinate) at angle `q`.
+    pub fn passive_moment<D: DualNum<Primitive = f64> + Copy>(&self, i: usize, q: D) -> D {
+        let k = PASSIVE_K_NM * self.moment_scale;
+        let (lo, hi) = (self.bounds.lower[i], self.bounds.upper[i]);
+        ((q - lo) * (-1.0 / PASSIVE_W_RAD)).exp() * k - ((q - hi) * (1.0 / PASSIVE_W_RAD)).exp() * k
+    }
+
+    /// Moment (N m) of muscle group curve `c` of side `s` at full activation, at the side's leg
+    /// angles `q_leg` (rad, [`LegCoord`] order), including strength and body-size scaling.
+    pub fn muscle_capacity<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        s: usize,
+        c: &GroupCurve,
+        q_main: D,
+        q_other: D,
+    ) -> D {
+        c.eval(q_main, q_other) * (self.strength[s][c.group] * self.moment_scale)
+    }
+
+    /// All group curves (shared by both sides).
+    pub fn curves(&self) -> &'static [GroupCurve] {
+        curves::curves()
+    }
+}
+
+/// The pelvis frame in ground from the six pelvis coordinates.
+pub fn pelvis_frame<D: DualNum<Primitive = f64> + Copy>(q: &[D]) -> Frame<D> {
+    let r = M3::axis_angle([0.0, 0.0, 1.0], q[0])
+        * M3::axis_angle([1.0, 0.0, 0.0], q[1])
+        * M3::axis_angle([0.0, 1.0, 0.0], q[2]);
+    Frame {
+        r,
+        p: V3::new(q[3], q[4], q[5]),
+    }
+}
+
+/// The torso frame in the pelvis frame from the lumbar coordinates (`ql` = the 3 lumbar angles).
+pub fn lumbar_frame<D: DualNum<Primitive = f64> + Copy>(
+    model: &Model,
+    ql: &[D],
+) -> (Frame<D>, [V3<D>; 3]) {
+    let r1 = M3::axis_angle([0.0, 0.0, 1.0], ql[0]);
+    let r2 = r1 * M3::axis_angle([1.0, 0.0, 0.0], ql[1]);
+    let r3 = r2 * M3::axis_angle([0.0, 1.0, 0.0], ql[2]);
+    let axes = [V3::c([0.0, 0.0, 1.0]), r1.col(0), r2.col(1)];
+    (
+        Frame {
+            r: r3,
+            p: V3::c(model.lumbar_offset),
+        },
+        axes,
+    )
+}
+
+/// Orientation of the sole of side `s` for a foot heading `psi` (rad, about the vertical):
+/// `Ry(psi) Rz(-tilt)` (the heel lift pitches the foot toes-down).
+pub fn sole_rotation<D: DualNum<Primitive = f64> + Copy>(leg: &Leg, psi: D) -> M3<D> {
+    M3::axis_angle([0.0, 1.0, 0.0], psi) * M3::axis_angle([0.0, 0.0, 1.0], D::from(-leg.tilt))
+}
+
+/// Which coordinate index (model order) a leg coordinate of side `s` is.
+pub fn leg_coordinate(s: usize, c: LegCoord) -> usize {
+    leg_start(s) + c as usize
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generic_adult_has_gait2392_mass_and_height() {
+        let m = Model::new(&Assessment::typical_adult(
+            reference::MASS_KG,
+            reference::HEIGHT_M,
+        ));
+        assert!(
+            (m.total_mass() - reference::MASS_KG).abs() < 1e-3,
+            "{}",
+            m.total_mass()
+        );
+        // Neutral standing: pelvis origin about 0.95 m above the floor (gait2392 default 0.95).
+        let h = m.neutral_pelvis_height(0);
+        assert!((h - 0.954).abs() < 0.005, "{h}");
+        // Head top at the subject's height.
+        let top = h + m.lumbar_offset[1] + m.head_top[1];
+        assert!((top - 1.80).abs() < 0.01, "{top}");
+    }
+
+    #[test]
+    fn scaling_follows_height_mass_and_measured_lengths() {
+        let mut a = Assessment::typical_adult(60.0, 1.60);
+        a.anthropometry.segment_lengths_m.shank_l = Some(0.40);
+        a.anthropometry.leg_length_difference_mm = 20.0; // right longer: left shank shorter
+        let m = Model::new(&a);
+        assert!((m.total_mass() - 60.0).abs() < 1e-9);
+        assert!((m.legs[0].shank - 0.43 * 1.6 / 1.8).abs() < 1e-12);
+        assert!((m.legs[1].shank - 0.38).abs() < 1e-12);
+        assert!((m.moment_scale - 60.0 * 1.6 / (reference::MASS_KG * 1.8)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn left_leg_mirrors_right_leg() {
+        let m = Model::new(&Assessment::typical_adult(70.0, 1.75));
+        let mut q = [0.0; 21];
+        let vals = [0.3, 0.1, -0.2, -0.5, 0.15, 0.05];
+        for k in 0..6 {
+            q[leg_start(0) + k] = vals[k];
+            q[leg_start(1) + k] = vals[k];
+        }
+        let r = m.leg_poses::<f64>(0, &q, &Frame::identity());
+        let l = m.leg_poses::<f64>(1, &q, &Frame::identity());
+        for b in 0..4 {
+            let pr = r[b].frame.point_c(m.legs[0].com[b]).re();
+            let pl = l[b].frame.point_c(m.legs[1].com[b]).re();
+            assert!(
+                (pr[0] - pl[0]).abs() < 1e-12
+                    && (pr[1] - pl[1]).abs() < 1e-12
+                    && (pr[2] + pl[2]).abs() < 1e-12
+            );
+        }
+    }
+
+    #[test]
+    fn passive_moment_pushes_away_from_limits() {
+        let m = Model::new(&Assessment::typical_adult(70.0, 1.75));
+        let i = leg_coordinate(0, LegCoord::Knee);
+        assert!(m.passive_moment(i, m.bounds.upper[i]) < -4.0 * m.moment_scale);
+        assert!(m.passive_moment(i, m.bounds.lower[i]) > 4.0 * m.moment_scale);
+        assert!(m.passive_moment(i, -1.0f64).abs() < 0.01);
+    }
+}

@@ -1,0 +1,716 @@
+//! The posture NLP (thesis sect. 2.5.1, eq. 2.20): unknowns, constraints and cost, written as
+//! small elements for [`motus_nlp::ad::Elements`] so that automatic differentiation stays cheap.
+//!
+//! Unknowns: the 21 coordinates, the 30 leg-group activations and 6 trunk activations, the
+//! contact forces of 4 points per foot (in the foot's sole frame: tangential x, normal y,
+//! tangential z; in body weights), each foot's contact wrench about its sole origin (auxiliary),
+//! one orthosis moment per side, the foot placement (sole origin x, z and heading per foot: free
+//! stance width and toe-out), the centre of mass, and convex weights that place the centre of mass
+//! inside the (shrunk) base of support.
+//!
+//! Constraints:
+//! * static equilibrium in all 21 dof: the 6 pelvis dof as total force and total moment about the
+//!   ground origin (equivalent to the pelvis generalized forces: the pelvis has no actuator, the
+//!   feet carry the body); the 15 joint coordinates as the projection on each joint axis of the
+//!   moment of all loads distal to the joint (gravity, contact; computed in the sole frame for the
+//!   legs) plus muscle, passive and orthosis moments;
+//! * contact wrench = sum of the point forces; friction pyramid `|f_t| <= mu f_n`; unilateral
+//!   `f_n >= 0` (bound); with point contacts at the sole corners the centre of pressure of each
+//!   foot is inside its sole by construction;
+//! * each sole frame from forward kinematics equals its support surface frame (position with the
+//!   heel-lift height, heading free, pitch from the heel lift): feet flat on their surfaces;
+//! * centre of mass definition, and COM ground projection = convex combination of the sole
+//!   corners moved inward by the margin (COM over the base of support with a margin);
+//! * orthosis laws; gauge: the feet's midpoint at the origin and their mean heading along x;
+//! * ROM bounds on the coordinates (variable bounds).
+//!
+//! Cost: `sum a^2` over all activations + `w_d sum (M_passive / M_limit)^2` (optional discomfort
+//! term of sect. 2.5.1) + tiny regularizations (1e-4 of squared contact forces in body weights,
+//! 1e-6 of squared base-of-support weights) that make the otherwise indeterminate distribution of
+//! forces among the 4 points of a foot unique.
+//!
+//! Units inside the NLP: rad, m, forces in body weights, moments in body weight x metre.
+
+use crate::assessment::Orthosis;
+use crate::curves::{GroupCurve, LegCoord};
+use crate::model::{
+    self, AFO_STOP_NM_PER_DEG, AFO_STOP_W_RAD, FRICTION, LUMBAR, Model, TRUNK_GROUPS, leg_start,
+    lumbar_frame, pelvis_frame, sole_rotation,
+};
+use motus_mechanics::{Frame, M3, V3};
+use motus_nlp::ad::Elements;
+use num_dual::DualNum;
+
+/// Variable layout.
+pub mod var {
+    pub const Q: usize = 0;
+    /// Leg activations: side s, group g at `A + 15 s + g`.
+    pub const A: usize = 21;
+    /// Trunk activations.
+    pub const T: usize = 51;
+    /// Contact forces: side s, point i, component k at `F + 12 s + 3 i + k`.
+    pub const F: usize = 57;
+    /// Contact wrench per side: force (3) then moment (3) at `W + 6 s`.
+    pub const W: usize = 81;
+    /// Orthosis moment per side.
+    pub const ORTH: usize = 93;
+    /// Foot placement per side: x, z, heading at `P + 3 s`.
+    pub const P: usize = 95;
+    /// Centre of mass.
+    pub const C: usize = 101;
+    /// Base-of-support weights: side s, point i at `BOS + 4 s + i`.
+    pub const BOS: usize = 104;
+    pub const N: usize = 112;
+}
+
+/// Constraint layout.
+pub mod row {
+    /// Total force (3), total moment (3): the pelvis dof.
+    pub const FORCE: usize = 0;
+    pub const MOMENT: usize = 3;
+    /// Joint equilibrium: coordinate i (6..21) at row i.
+    pub const WRENCH: usize = 21;
+    pub const POSE: usize = 33;
+    pub const COM: usize = 45;
+    pub const BOS: usize = 48;
+    pub const BOS_SUM: usize = 50;
+    pub const ORTH: usize = 51;
+    pub const GAUGE: usize = 53;
+    pub const FRICTION: usize = 56;
+    pub const M: usize = 88;
+}
+
+/// Weight of the contact-force regularization (per squared body weight).
+pub const FORCE_REGULARIZATION: f64 = 1e-4;
+/// Weight of the base-of-support weight regularization.
+pub const BOS_REGULARIZATION: f64 = 1e-6;
+
+#[derive(Debug, Clone)]
+enum El {
+    Activation(usize),
+    Muscle { s: usize, curve: usize },
+    Trunk(usize),
+    Passive(usize),
+    LegGravity(usize),
+    LegWrench(usize),
+    Orthosis(usize),
+    LumbarGravity,
+    TotalForce(usize),
+    TotalMoment(usize),
+    Com,
+    ComTrunk,
+    ComLeg(usize),
+    Contact { s: usize, i: usize },
+    WrenchVars(usize),
+    FootPose(usize),
+    Bos { s: usize, i: usize },
+    Gauge,
+}
+
+/// The posture problem for one model and options.
+pub struct PostureProblem {
+    pub model: Model,
+    /// Weight of the passive-discomfort term.
+    pub discomfort_weight: f64,
+    /// Required COM margin inside the base of support, m.
+    pub bos_margin: f64,
+    elements: Vec<El>,
+    /// Shrunk contact points (sole frame) per side.
+    shrunk: [[[f64; 3]; 4]; 2],
+}
+
+/// Leg bodies distal to each leg joint: hip (0) -> bodies 0..4, knee 1..4, ankle 2..4, subtalar 3.
+const DISTAL_FROM: [usize; 4] = [0, 1, 2, 3];
+
+fn leg_joint_of(k: usize) -> usize {
+    match k {
+        0..=2 => 0,
+        3 => 1,
+        4 => 2,
+        _ => 3,
+    }
+}
+
+impl PostureProblem {
+    pub fn new(model: Model, discomfort_weight: f64, bos_margin: f64) -> Self {
+        let mut els = Vec::new();
+        for v in var::A..var::F {
+            els.push(El::Activation(v));
+        }
+        for s in 0..2 {
+            for c in 0..model.curves().len() {
+                if model.strength[s][model.curves()[c].group] > 0.0 {
+                    els.push(El::Muscle { s, curve: c });
+                }
+            }
+        }
+        for k in 0..6 {
+            els.push(El::Trunk(k));
+        }
+        for i in 6..21 {
+            els.push(El::Passive(i));
+        }
+        for s in 0..2 {
+            els.push(El::LegGravity(s));
+            els.push(El::LegWrench(s));
+            els.push(El::Orthosis(s));
+            els.push(El::TotalForce(s));
+            els.push(El::TotalMoment(s));
+            els.push(El::ComLeg(s));
+            els.push(El::WrenchVars(s));
+            els.push(El::FootPose(s));
+            for i in 0..4 {
+                els.push(El::Contact { s, i });
+                els.push(El::Bos { s, i });
+            }
+        }
+        els.push(El::LumbarGravity);
+        els.push(El::Com);
+        els.push(El::ComTrunk);
+        els.push(El::Gauge);
+        let mut shrunk = [[[0.0; 3]; 4]; 2];
+        for s in 0..2 {
+            let c = &model.legs[s].contacts;
+            let cz: f64 = c.iter().map(|p| p[2]).sum::<f64>() / 4.0;
+            for i in 0..4 {
+                let dx = if i < 2 { bos_margin } else { -bos_margin };
+                let dz = if c[i][2] > cz {
+                    -bos_margin
+                } else {
+                    bos_margin
+                };
+                shrunk[s][i] = [c[i][0] + dx, c[i][1], c[i][2] + dz];
+            }
+        }
+        PostureProblem {
+            model,
+            discomfort_weight,
+            bos_margin,
+            elements: els,
+            shrunk,
+        }
+    }
+
+    /// Shrunk sole corners (sole frame) used by the base-of-support constraint.
+    pub fn shrunk_contacts(&self, s: usize) -> &[[f64; 3]; 4] {
+        &self.shrunk[s]
+    }
+
+    fn curve(&self, c: usize) -> &'static GroupCurve {
+        &self.model.curves()[c]
+    }
+
+    /// Default start: upright, feet under the hips, weight shared over the 8 contact points.
+    pub fn default_start(&self) -> Vec<f64> {
+        self.start_from_coordinates(&[0.0; 21])
+    }
+
+    /// A start from given coordinates (pelvis height and feet placed to match), other unknowns
+    /// set consistently where that is cheap.
+    pub fn start_from_coordinates(&self, q_in: &[f64; 21]) -> Vec<f64> {
+        let m = &self.model;
+        let mut x = vec![0.0; var::N];
+        let mut q = *q_in;
+        q[3] = 0.0;
+        q[5] = 0.0;
+        // Put the lower sole on its surface.
+        q[4] = 0.0;
+        let mut lowest: f64 = f64::INFINITY;
+        for s in 0..2 {
+            let poses = m.leg_poses::<f64>(s, &q, &pelvis_frame(&q));
+            let y = poses[3].frame.point_c(m.legs[s].sole_origin).y - m.legs[s].heel_lift;
+            lowest = lowest.min(y);
+        }
+        q[4] = -lowest;
+        x[..21].copy_from_slice(&q);
+        for v in var::A..var::T {
+            x[v] = 0.02;
+        }
+        let pf = pelvis_frame(&q);
+        let mut mid = [0.0; 3];
+        for s in 0..2 {
+            let poses = m.leg_poses::<f64>(s, &q, &pf);
+            let sole = poses[3].frame.point_c(m.legs[s].sole_origin).re();
+            let fwd = poses[3].frame.r.col(0).re();
+            x[var::P + 3 * s] = sole[0];
+            x[var::P + 3 * s + 1] = sole[2];
+            x[var::P + 3 * s + 2] = (-fwd[2]).atan2(fwd[0]);
+            mid[0] += sole[0] / 2.0;
+            mid[1] += sole[2] / 2.0;
+            mid[2] += x[var::P + 3 * s + 2] / 2.0;
+            for i in 0..4 {
+                x[var::F + 12 * s + 3 * i + 1] = 0.125;
+                x[var::BOS + 4 * s + i] = 0.125;
+            }
+            x[var::W + 6 * s + 1] = 0.5;
+            let mut moment = [0.0; 3];
+            for c in &m.legs[s].contacts {
+                // r x (0, f, 0) = (-r_z f, 0, r_x f)
+                moment[0] += -c[2] * 0.125;
+                moment[2] += c[0] * 0.125;
+            }
+            x[var::W + 6 * s + 3] = moment[0];
+            x[var::W + 6 * s + 5] = moment[2];
+        }
+        // Shift the body so that the gauge holds.
+        x[3] -= mid[0];
+        x[5] -= mid[1];
+        for s in 0..2 {
+            x[var::P + 3 * s] -= mid[0];
+            x[var::P + 3 * s + 1] -= mid[1];
+        }
+        let mut qq = [0.0; 21];
+        qq.copy_from_slice(&x[..21]);
+        let com = crate::geometry::centre_of_mass(m, &qq);
+        x[var::C..var::C + 3].copy_from_slice(&com);
+        x
+    }
+}
+
+fn zero<D: DualNum<Primitive = f64> + Copy>() -> D {
+    D::from(0.0)
+}
+
+/// Builds a 21-vector with the listed coordinates set from `x` (others zero).
+fn q21<D: DualNum<Primitive = f64> + Copy>(idx: &[usize], x: &[D]) -> [D; 21] {
+    let mut q = [zero::<D>(); 21];
+    for (k, &i) in idx.iter().enumerate() {
+        q[i] = x[k];
+    }
+    q
+}
+
+/// Leg joint centres, axes (per leg coordinate) and body COMs in the sole frame of side `s`.
+struct LegInSole<D> {
+    centre: [V3<D>; 4],
+    axis: [V3<D>; 6],
+    com: [V3<D>; 4],
+}
+
+fn leg_in_sole<D: DualNum<Primitive = f64> + Copy>(
+    m: &Model,
+    s: usize,
+    q: &[D; 21],
+) -> LegInSole<D> {
+    let poses = m.leg_poses(s, q, &Frame::identity());
+    let leg = &m.legs[s];
+    let sole = Frame {
+        r: poses[3].frame.r,
+        p: poses[3].frame.point_c(leg.sole_origin),
+    };
+    let inv = sole.inverse();
+    let centre = [0, 1, 2, 3].map(|b| inv.point(&poses[b].joint_centre));
+    let com = [0, 1, 2, 3].map(|b| inv.point(&poses[b].frame.point_c(leg.com[b])));
+    let ax = |b: usize, k: usize| inv.r.mul_v(&poses[b].axes[k]);
+    let axis = [ax(0, 0), ax(0, 1), ax(0, 2), ax(1, 0), ax(2, 0), ax(3, 0)];
+    LegInSole { centre, axis, com }
+}
+
+impl Elements for PostureProblem {
+    fn num_variables(&self) -> usize {
+        var::N
+    }
+    fn num_constraints(&self) -> usize {
+        row::M
+    }
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        let b = &self.model.bounds;
+        lower[..21].copy_from_slice(&b.lower);
+        upper[..21].copy_from_slice(&b.upper);
+        for v in var::A..var::F {
+            lower[v] = 0.0;
+            upper[v] = 1.0;
+        }
+        for s in 0..2 {
+            for i in 0..4 {
+                let base = var::F + 12 * s + 3 * i;
+                lower[base] = -2.0;
+                upper[base] = 2.0;
+                lower[base + 1] = 0.0;
+                upper[base + 1] = 2.0;
+                lower[base + 2] = -2.0;
+                upper[base + 2] = 2.0;
+                lower[var::BOS + 4 * s + i] = 0.0;
+                upper[var::BOS + 4 * s + i] = 1.0;
+            }
+            for k in 0..6 {
+                lower[var::W + 6 * s + k] = -3.0;
+                upper[var::W + 6 * s + k] = 3.0;
+            }
+            lower[var::ORTH + s] = -1.0;
+            upper[var::ORTH + s] = 1.0;
+            lower[var::P + 3 * s] = -1.0;
+            upper[var::P + 3 * s] = 1.0;
+            lower[var::P + 3 * s + 1] = -1.0;
+            upper[var::P + 3 * s + 1] = 1.0;
+            lower[var::P + 3 * s + 2] = (-60f64).to_radians();
+            upper[var::P + 3 * s + 2] = 60f64.to_radians();
+        }
+        for k in 0..3 {
+            lower[var::C + k] = -3.0;
+            upper[var::C + k] = 3.0;
+        }
+    }
+    fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        for r in 0..row::FRICTION {
+            lower[r] = 0.0;
+            upper[r] = 0.0;
+        }
+        for r in row::FRICTION..row::M {
+            lower[r] = f64::NEG_INFINITY;
+            upper[r] = 0.0;
+        }
+    }
+    fn num_elements(&self) -> usize {
+        self.elements.len()
+    }
+    fn element_variables(&self, e: usize) -> Vec<usize> {
+        let leg = |s: usize| (leg_start(s)..leg_start(s) + 6).collect::<Vec<_>>();
+        match self.elements[e] {
+            El::Activation(v) => vec![v],
+            El::Muscle { s, curve } => {
+                let c = self.curve(curve);
+                let mut v = vec![var::A + 15 * s + c.group, leg_start(s) + c.coord as usize];
+                if let Some(o) = c.other() {
+                    v.push(leg_start(s) + o as usize);
+                }
+                v
+            }
+            El::Trunk(k) => vec![var::T + k],
+            El::Passive(i) => vec![i],
+            El::LegGravity(s) => leg(s),
+            El::LegWrench(s) => {
+                let mut v = leg(s);
+                v.extend(var::W + 6 * s..var::W + 6 * s + 6);
+                v
+            }
+            El::Orthosis(s) => {
+                let j = match self.model.orthoses[s] {
+                    Orthosis::KneeLock { .. } => leg_start(s) + LegCoord::Knee as usize,
+                    _ => leg_start(s) + LegCoord::Ankle as usize,
+                };
+                vec![j, var::ORTH + s]
+            }
+            El::LumbarGravity => vec![0, 1, 2, LUMBAR, LUMBAR + 1, LUMBAR + 2],
+            El::TotalForce(s) => vec![
+                var::P + 3 * s + 2,
+                var::W + 6 * s,
+                var::W + 6 * s + 1,
+                var::W + 6 * s + 2,
+            ],
+            El::TotalMoment(s) => {
+                let mut v = vec![var::P + 3 * s, var::P + 3 * s + 1, var::P + 3 * s + 2];
+                v.extend(var::W + 6 * s..var::W + 6 * s + 6);
+                v
+            }
+            El::Com => vec![var::C, var::C + 1, var::C + 2],
+            El::ComTrunk => vec![0, 1, 2, 3, 4, 5, LUMBAR, LUMBAR + 1, LUMBAR + 2],
+            El::ComLeg(s) => {
+                let mut v: Vec<usize> = (0..6).collect();
+                v.extend(leg(s));
+                v
+            }
+            El::Contact { s, i } => (0..3).map(|k| var::F + 12 * s + 3 * i + k).collect(),
+            El::WrenchVars(s) => (var::W + 6 * s..var::W + 6 * s + 6).collect(),
+            El::FootPose(s) => {
+                let mut v: Vec<usize> = (0..6).collect();
+                v.extend(leg(s));
+                v.extend(var::P + 3 * s..var::P + 3 * s + 3);
+                v
+            }
+            El::Bos { s, i } => vec![
+                var::BOS + 4 * s + i,
+                var::P + 3 * s,
+                var::P + 3 * s + 1,
+                var::P + 3 * s + 2,
+            ],
+            El::Gauge => (var::P..var::P + 6).collect(),
+        }
+    }
+    fn element_constraints(&self, e: usize) -> Vec<usize> {
+        let legrows = |s: usize| (leg_start(s)..leg_start(s) + 6).collect::<Vec<_>>();
+        match self.elements[e] {
+            El::Activation(_) => vec![],
+            El::Muscle { s, curve } => vec![leg_start(s) + self.curve(curve).coord as usize],
+            El::Trunk(k) => vec![LUMBAR + TRUNK_GROUPS[k].1],
+            El::Passive(i) => vec![i],
+            El::LegGravity(s) | El::LegWrench(s) => legrows(s),
+            El::Orthosis(s) => {
+                let j = match self.model.orthoses[s] {
+                    Orthosis::KneeLock { .. } => leg_start(s) + LegCoord::Knee as usize,
+                    _ => leg_start(s) + LegCoord::Ankle as usize,
+                };
+                vec![j, row::ORTH + s]
+            }
+            El::LumbarGravity => vec![LUMBAR, LUMBAR + 1, LUMBAR + 2],
+            El::TotalForce(_) => vec![row::FORCE, row::FORCE + 1, row::FORCE + 2],
+            El::TotalMoment(_) => vec![row::MOMENT, row::MOMENT + 1, row::MOMENT + 2],
+            El::Com => vec![
+                row::FORCE,
+                row::FORCE + 1,
+                row::FORCE + 2,
+                row::MOMENT,
+                row::MOMENT + 1,
+                row::MOMENT + 2,
+                row::COM,
+                row::COM + 1,
+                row::COM + 2,
+                row::BOS,
+                row::BOS + 1,
+                row::BOS_SUM,
+            ],
+            El::ComTrunk | El::ComLeg(_) => vec![row::COM, row::COM + 1, row::COM + 2],
+            El::Contact { s, i } => {
+                let mut r: Vec<usize> = (row::WRENCH + 6 * s..row::WRENCH + 6 * s + 6).collect();
+                r.extend(row::FRICTION + 16 * s + 4 * i..row::FRICTION + 16 * s + 4 * i + 4);
+                r
+            }
+            El::WrenchVars(s) => (row::WRENCH + 6 * s..row::WRENCH + 6 * s + 6).collect(),
+            El::FootPose(s) => (row::POSE + 6 * s..row::POSE + 6 * s + 6).collect(),
+            El::Bos { .. } => vec![row::BOS, row::BOS + 1, row::BOS_SUM],
+            El::Gauge => vec![row::GAUGE, row::GAUGE + 1, row::GAUGE + 2],
+        }
+    }
+    fn eval_element<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        e: usize,
+        x: &[D],
+        c: &mut [D],
+    ) -> D {
+        let m = &self.model;
+        let bw = m.body_weight;
+        match self.elements[e] {
+            El::Activation(_) => x[0] * x[0],
+            El::Muscle { s, curve } => {
+                let cv = self.curve(curve);
+                let other = if cv.other().is_some() { x[2] } else { zero() };
+                c[0] = x[0] * m.muscle_capacity(s, cv, x[1], other) / bw;
+                zero()
+            }
+            El::Trunk(k) => {
+                let (_, _, sign, max) = TRUNK_GROUPS[k];
+                c[0] = x[0] * (sign * max * m.moment_scale / bw);
+                zero()
+            }
+            El::Passive(i) => {
+                let p = m.passive_moment(i, x[0]);
+                c[0] = p / bw;
+                if self.discomfort_weight > 0.0 {
+                    let nominal = model::PASSIVE_K_NM * m.moment_scale;
+                    let r = p / nominal;
+                    r * r * self.discomfort_weight
+                } else {
+                    zero()
+                }
+            }
+            El::LegGravity(s) => {
+                let idx: Vec<usize> = (leg_start(s)..leg_start(s) + 6).collect();
+                let q = q21(&idx, x);
+                let l = leg_in_sole(m, s, &q);
+                let tilt = m.legs[s].tilt;
+                let g = V3::c([tilt.sin(), -tilt.cos(), 0.0]);
+                for k in 0..6 {
+                    let j = leg_joint_of(k);
+                    let mut mom = V3::zero();
+                    for b in DISTAL_FROM[j]..4 {
+                        let w = g.scale_f(m.legs[s].mass[b] / m.mass);
+                        mom = mom + (l.com[b] - l.centre[j]).cross(&w);
+                    }
+                    c[k] = l.axis[k].dot(&mom);
+                }
+                zero()
+            }
+            El::LegWrench(s) => {
+                let idx: Vec<usize> = (leg_start(s)..leg_start(s) + 6).collect();
+                let q = q21(&idx, &x[..6]);
+                let l = leg_in_sole(m, s, &q);
+                let f = V3::new(x[6], x[7], x[8]);
+                let mm = V3::new(x[9], x[10], x[11]);
+                for k in 0..6 {
+                    let j = leg_joint_of(k);
+                    let mom = mm - l.centre[j].cross(&f);
+                    c[k] = l.axis[k].dot(&mom);
+                }
+                zero()
+            }
+            El::Orthosis(s) => {
+                let (qj, mo) = (x[0], x[1]);
+                c[0] = mo;
+                c[1] = match self.model.orthoses[s] {
+                    Orthosis::None => mo,
+                    Orthosis::RigidAfo { angle_deg } => qj - angle_deg.to_radians(),
+                    Orthosis::KneeLock { angle_deg } => qj + angle_deg.to_radians(),
+                    Orthosis::AfoSpring {
+                        stiffness_nm_per_deg,
+                        neutral_deg,
+                    } => {
+                        mo + (qj - neutral_deg.to_radians())
+                            * (stiffness_nm_per_deg.to_degrees() / bw)
+                    }
+                    Orthosis::AfoStops {
+                        plantarflexion_stop_deg,
+                        dorsiflexion_stop_deg,
+                    } => {
+                        mo - afo_stop_moment(qj, plantarflexion_stop_deg, dorsiflexion_stop_deg)
+                            / bw
+                    }
+                };
+                zero()
+            }
+            El::LumbarGravity => {
+                let rp = pelvis_frame(&[x[0], x[1], x[2], zero(), zero(), zero()]).r;
+                let (t, axes) = lumbar_frame(m, &x[3..6]);
+                let g = rp.transpose().mul_c([0.0, -m.torso_mass / m.mass, 0.0]);
+                let arm = t.point_c(m.torso_com) - t.p;
+                let mom = arm.cross(&g);
+                for k in 0..3 {
+                    c[k] = axes[k].dot(&mom);
+                }
+                zero()
+            }
+            El::TotalForce(s) => {
+                let r = sole_rotation(&m.legs[s], x[0]);
+                let f = r.mul_v(&V3::new(x[1], x[2], x[3]));
+                c[0] = f.x;
+                c[1] = f.y;
+                c[2] = f.z;
+                zero()
+            }
+            El::TotalMoment(s) => {
+                let r = sole_rotation(&m.legs[s], x[2]);
+                let p = V3::new(x[0], D::from(m.legs[s].heel_lift), x[1]);
+                let f = r.mul_v(&V3::new(x[3], x[4], x[5]));
+                let mm = r.mul_v(&V3::new(x[6], x[7], x[8]));
+                let t = p.cross(&f) + mm;
+                c[0] = t.x;
+                c[1] = t.y;
+                c[2] = t.z;
+                zero()
+            }
+            El::Com => {
+                let cm = V3::new(x[0], x[1], x[2]);
+                let g = V3::c([0.0, -1.0, 0.0]);
+                c[1] = D::from(-1.0);
+                let t = cm.cross(&g);
+                c[3] = t.x;
+                c[4] = t.y;
+                c[5] = t.z;
+                c[6] = x[0];
+                c[7] = x[1];
+                c[8] = x[2];
+                c[9] = x[0];
+                c[10] = x[2];
+                c[11] = D::from(-1.0);
+                zero()
+            }
+            El::ComTrunk => {
+                let pf = pelvis_frame(&x[..6]);
+                let (t, _) = lumbar_frame(m, &x[6..9]);
+                let torso = pf.compose(&t);
+                let p1 = pf.point_c(m.pelvis_com).scale_f(m.pelvis_mass / m.mass);
+                let p2 = torso.point_c(m.torso_com).scale_f(m.torso_mass / m.mass);
+                let sum = p1 + p2;
+                c[0] = -sum.x;
+                c[1] = -sum.y;
+                c[2] = -sum.z;
+                zero()
+            }
+            El::ComLeg(s) => {
+                let pf = pelvis_frame(&x[..6]);
+                let idx: Vec<usize> = (leg_start(s)..leg_start(s) + 6).collect();
+                let q = q21(&idx, &x[6..12]);
+                let poses = m.leg_poses(s, &q, &pf);
+                let mut sum = V3::zero();
+                for b in 0..4 {
+                    sum = sum
+                        + poses[b]
+                            .frame
+                            .point_c(m.legs[s].com[b])
+                            .scale_f(m.legs[s].mass[b] / m.mass);
+                }
+                c[0] = -sum.x;
+                c[1] = -sum.y;
+                c[2] = -sum.z;
+                zero()
+            }
+            El::Contact { s, i } => {
+                let r = m.legs[s].contacts[i];
+                let f = V3::new(x[0], x[1], x[2]);
+                let mo = V3::c(r).cross(&f);
+                c[0] = f.x;
+                c[1] = f.y;
+                c[2] = f.z;
+                c[3] = mo.x;
+                c[4] = mo.y;
+                c[5] = mo.z;
+                c[6] = x[0] - x[1] * FRICTION;
+                c[7] = -x[0] - x[1] * FRICTION;
+                c[8] = x[2] - x[1] * FRICTION;
+                c[9] = -x[2] - x[1] * FRICTION;
+                (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) * FORCE_REGULARIZATION
+            }
+            El::WrenchVars(_) => {
+                for k in 0..6 {
+                    c[k] = -x[k];
+                }
+                zero()
+            }
+            El::FootPose(s) => {
+                let pf = pelvis_frame(&x[..6]);
+                let idx: Vec<usize> = (leg_start(s)..leg_start(s) + 6).collect();
+                let q = q21(&idx, &x[6..12]);
+                let poses = m.leg_poses(s, &q, &pf);
+                let leg = &m.legs[s];
+                let p = poses[3].frame.point_c(leg.sole_origin);
+                c[0] = p.x - x[12];
+                c[1] = p.y - leg.heel_lift;
+                c[2] = p.z - x[13];
+                let rt = sole_rotation(leg, x[14]);
+                let e: M3<D> = rt.transpose() * poses[3].frame.r;
+                c[3] = (e.m[2][1] - e.m[1][2]) * 0.5;
+                c[4] = (e.m[0][2] - e.m[2][0]) * 0.5;
+                c[5] = (e.m[1][0] - e.m[0][1]) * 0.5;
+                zero()
+            }
+            El::Bos { s, i } => {
+                let r = sole_rotation(&m.legs[s], x[3]);
+                let p = r.mul_c(self.shrunk[s][i]);
+                c[0] = -(x[1] + p.x) * x[0];
+                c[1] = -(x[2] + p.z) * x[0];
+                c[2] = x[0];
+                x[0] * x[0] * BOS_REGULARIZATION
+            }
+            El::Gauge => {
+                c[0] = x[0] + x[3];
+                c[1] = x[1] + x[4];
+                c[2] = x[2] + x[5];
+                zero()
+            }
+        }
+    }
+}
+
+/// Moment (N m, dorsiflexion positive) of an articulated AFO's stops at ankle angle `q` (rad).
+pub fn afo_stop_moment<D: DualNum<Primitive = f64> + Copy>(
+    q: D,
+    pf: Option<f64>,
+    df: Option<f64>,
+) -> D {
+    let k = AFO_STOP_NM_PER_DEG.to_degrees() * AFO_STOP_W_RAD;
+    let softplus = |z: D| {
+        // log(1 + exp(z)), written to stay finite for large z
+        if z.re() > 30.0 {
+            z
+        } else {
+            (z.exp() + 1.0).ln()
+        }
+    };
+    let mut mo = zero::<D>();
+    if let Some(pf) = pf {
+        mo += softplus((D::from(pf.to_radians()) - q) / AFO_STOP_W_RAD) * k;
+    }
+    if let Some(df) = df {
+        mo -= softplus((q - df.to_radians()) / AFO_STOP_W_RAD) * k;
+    }
+    mo
+}

@@ -1,0 +1,981 @@
+//! The public entry point: [`solve`] an assessment into a [`PostureResult`].
+
+use crate::assessment::{Assessment, FieldError, Orthosis};
+use crate::curves::{GROUP_KEYS, LegCoord};
+use crate::geometry::{self, leg_body};
+use crate::model::{
+    COORDINATES, LUMBAR, Model, TRUNK_GROUPS, is_translation, leg_coordinate, leg_start,
+};
+use crate::problem::{PostureProblem, row, var};
+use motus_nlp::ad::AutoDiff;
+use motus_nlp::{Iteration, Settings, Solution, Start, Status, ViolationKind};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use utoipa::ToSchema;
+
+/// Options of a posture solve.
+#[derive(Debug, Clone)]
+pub struct SolveOptions {
+    /// Number of starts (1 = the default upright start only; more add spread-out postures).
+    pub starts: usize,
+    /// Start from an earlier solution (e.g. the previous point of a sweep).
+    pub warm_start: Option<WarmStart>,
+    /// Weight of the passive-discomfort term of sect. 2.5.1 (0 = off).
+    pub discomfort_weight: f64,
+    /// Margin (m) by which the centre of mass must lie inside the base of support, 0 to 0.02.
+    pub bos_margin_m: f64,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            starts: 1,
+            warm_start: None,
+            discomfort_weight: 0.0,
+            bos_margin_m: 0.01,
+        }
+    }
+}
+
+/// Cancellation, time limit and progress reporting of a solve.
+#[derive(Default)]
+pub struct Control<'a> {
+    /// Set to true to stop; the outcome is then `cancelled`.
+    pub cancel: Option<Arc<AtomicBool>>,
+    /// Wall-clock limit for the whole solve (all starts).
+    pub time_limit: Option<Duration>,
+    /// Called after every SQP iteration of every start.
+    pub progress: Option<&'a mut dyn FnMut(&Iteration)>,
+}
+
+/// The NLP point of an earlier solve, for warm starts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WarmStart {
+    x: Vec<f64>,
+    constraint_multipliers: Vec<f64>,
+    bound_multipliers: Vec<f64>,
+}
+
+/// A solve's outcome: a result (possibly `infeasible`, with a reason) or invalid input.
+pub type Outcome = Result<PostureResult, FieldError>;
+
+/// Clinical angles, degrees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ClinicalAngles {
+    /// Knee flexion, positive in flexion (= -knee_angle_r).
+    pub knee_flexion_r: f64,
+    pub knee_flexion_l: f64,
+    /// Hip flexion of the thigh relative to the pelvis (= hip_flexion_r).
+    pub hip_flexion_r: f64,
+    pub hip_flexion_l: f64,
+    /// Ankle dorsiflexion, positive in dorsiflexion (= ankle_angle_r).
+    pub ankle_dorsiflexion_r: f64,
+    pub ankle_dorsiflexion_l: f64,
+    /// Pelvic tilt, anterior positive (= -pelvis_tilt; 0 = gait2392 pelvis frame level).
+    pub pelvic_tilt: f64,
+    /// Pelvic obliquity, positive when the right side of the pelvis is higher (= -pelvis_list).
+    pub pelvic_obliquity: f64,
+    /// Forward inclination of the HAT long axis from vertical in the sagittal plane.
+    pub trunk_inclination: f64,
+    /// Shank-to-vertical angle in the foot's sagittal plane, positive with the knee ahead of the
+    /// ankle.
+    pub shank_to_vertical_r: f64,
+    pub shank_to_vertical_l: f64,
+}
+
+/// Moment about one coordinate by source, N m (signed like the coordinate).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct MomentsBySource {
+    pub muscle: f64,
+    pub passive: f64,
+    pub orthosis: f64,
+}
+
+/// Ground reaction of one foot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct FootReaction {
+    /// Resultant force on the foot, N, ground frame (x forward, y up, z right).
+    pub force_n: [f64; 3],
+    /// Centre of pressure on the support surface, m, ground frame.
+    pub cop_m: [f64; 3],
+}
+
+/// Ground reactions per side.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct GroundReaction {
+    pub r: FootReaction,
+    pub l: FootReaction,
+}
+
+/// Solver report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SolverReport {
+    pub iterations: usize,
+    pub seconds: f64,
+    /// Largest scaled KKT residual at the end.
+    pub kkt: f64,
+}
+
+/// One distinct local optimum of a multistart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Optimum {
+    pub cost: f64,
+    pub status: String,
+    /// How many starts ended here.
+    pub starts: usize,
+    pub coordinates_deg: BTreeMap<String, f64>,
+    pub coordinates_m: BTreeMap<String, f64>,
+    pub clinical_angles_deg: ClinicalAngles,
+}
+
+/// A contact point: where it is and what force the ground applies there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct ContactPoint {
+    pub position_m: [f64; 3],
+    pub force_n: [f64; 3],
+}
+
+/// Orthosis as drawn.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct OrthosisGeometry {
+    /// `none`, `rigid_afo`, `afo_stops`, `afo_spring`, `knee_lock`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// `ankle`, `knee` or `none`.
+    pub joint: String,
+    /// Moment the orthosis applies about its joint coordinate, N m.
+    pub moment_nm: f64,
+}
+
+/// Geometry of one side, ground frame, m.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct SideGeometry {
+    pub hip: [f64; 3],
+    pub knee: [f64; 3],
+    pub ankle: [f64; 3],
+    /// Back of the heel on the sole.
+    pub heel: [f64; 3],
+    /// Ball of the foot (metatarsophalangeal joint centre).
+    pub mtp: [f64; 3],
+    /// Tip of the toes on the sole.
+    pub toe: [f64; 3],
+    /// Sole outline: heel medial, heel lateral, ball lateral, toe tip, ball medial.
+    pub sole_outline: Vec<[f64; 3]>,
+    /// The 4 contact points (heel medial, heel lateral, ball medial, ball lateral).
+    pub contact_points: Vec<ContactPoint>,
+    /// Outline of the heel lift (wedge) under the foot; empty without a lift.
+    pub support_surface: Vec<[f64; 3]>,
+    pub heel_lift_mm: f64,
+    /// Foot heading from the x axis, deg, positive = toes turned outward.
+    pub toe_out_deg: f64,
+    pub orthosis: OrthosisGeometry,
+}
+
+/// Positions the figure needs, ground frame, m.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct Geometry {
+    /// Pelvis origin (midpoint between the anterior superior iliac spines).
+    pub pelvis: [f64; 3],
+    /// Lumbar joint centre.
+    pub lumbar: [f64; 3],
+    /// Top of the head (end of the HAT segment).
+    pub head_top: [f64; 3],
+    pub r: SideGeometry,
+    pub l: SideGeometry,
+    pub com: [f64; 3],
+    /// Base of support: convex hull of the contact points projected on the floor (y = 0),
+    /// counter-clockwise seen from above.
+    pub base_of_support: Vec<[f64; 3]>,
+}
+
+/// The predicted posture (JSON of issue 4 item 3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct PostureResult {
+    /// `optimal`, `acceptable`, `infeasible`, `iteration_limit`, `time_limit`, `cancelled`,
+    /// `numerical_failure`.
+    pub status: String,
+    /// Why no posture was found, in clinical terms (only when the status is not a success).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// All rotational coordinates by gait2392 name, deg.
+    pub coordinates_deg: BTreeMap<String, f64>,
+    /// Pelvis translations, m.
+    pub coordinates_m: BTreeMap<String, f64>,
+    pub clinical_angles_deg: ClinicalAngles,
+    /// Activations 0-1 of the 30 leg groups (`<group>_<r|l>`) and the 6 trunk groups.
+    pub activations: BTreeMap<String, f64>,
+    /// Moments about every joint coordinate by source, N m.
+    pub joint_moments_nm: BTreeMap<String, MomentsBySource>,
+    pub ground_reaction: GroundReaction,
+    pub body_weight_n: f64,
+    pub com_m: [f64; 3],
+    /// Distance of the COM ground projection inside the edge of the base of support, m
+    /// (negative: outside).
+    pub bos_margin_m: f64,
+    pub cost: f64,
+    pub solver: SolverReport,
+    /// Distinct local optima found by the starts, best first (the first is this result).
+    pub optima: Vec<Optimum>,
+    pub geometry: Geometry,
+    #[serde(skip)]
+    #[schema(ignore)]
+    warm: Option<WarmStart>,
+}
+
+impl PostureResult {
+    /// The NLP point of this result, to warm-start a neighbouring solve; `None` for a result
+    /// read back from JSON (then use [`WarmStart::from_coordinates`]).
+    pub fn warm_start(&self) -> Option<WarmStart> {
+        self.warm.clone()
+    }
+}
+
+impl WarmStart {
+    /// A (cold-multiplier) start from a result's coordinates.
+    pub fn from_coordinates(result: &PostureResult) -> Option<WarmStart> {
+        let mut q = [0.0; 21];
+        for (i, name) in COORDINATES.iter().enumerate() {
+            q[i] = if is_translation(i) {
+                *result.coordinates_m.get(*name)?
+            } else {
+                result.coordinates_deg.get(*name)?.to_radians()
+            };
+        }
+        Some(WarmStart {
+            x: q.to_vec(),
+            constraint_multipliers: vec![],
+            bound_multipliers: vec![],
+        })
+    }
+}
+
+fn deg(x: f64) -> f64 {
+    x.to_degrees()
+}
+
+/// Predicts the standing posture of `assessment`.
+///
+/// Validates the assessment (an invalid one is `Err(FieldError)`), builds the model and NLP,
+/// runs `options.starts` SQP solves and returns the best local optimum with the distinct optima
+/// found. A posture that cannot exist is `Ok` with status `infeasible` and a `reason`.
+pub fn solve(
+    assessment: &Assessment,
+    options: &SolveOptions,
+    control: &mut Control<'_>,
+) -> Outcome {
+    assessment.validate()?;
+    if !(0.0..=0.02).contains(&options.bos_margin_m) {
+        return Err(FieldError {
+            field: "options.bos_margin_m".into(),
+            message: format!("must be between 0 and 0.02 m, got {}", options.bos_margin_m),
+        });
+    }
+    if !(0.0..=100.0).contains(&options.discomfort_weight) {
+        return Err(FieldError {
+            field: "options.discomfort_weight".into(),
+            message: format!(
+                "must be between 0 and 100, got {}",
+                options.discomfort_weight
+            ),
+        });
+    }
+    if options.starts == 0 || options.starts > 256 {
+        return Err(FieldError {
+            field: "options.starts".into(),
+            message: format!("must be between 1 and 256, got {}", options.starts),
+        });
+    }
+    let clock = Instant::now();
+    let model = Model::new(assessment);
+    let problem = PostureProblem::new(model, options.discomfort_weight, options.bos_margin_m);
+    if let Some(reason) = orthosis_contradiction(&problem.model) {
+        return Ok(unsolved_result(&problem, "infeasible", reason));
+    }
+    let ad = AutoDiff::new(problem);
+    let starts = start_points(ad.elements(), options);
+
+    let mut solutions: Vec<Solution> = Vec::new();
+    for start in starts {
+        let mut settings = Settings {
+            cancel: control.cancel.clone(),
+            ..Settings::default()
+        };
+        if let Some(limit) = control.time_limit {
+            let left = limit.saturating_sub(clock.elapsed()).as_secs_f64();
+            if left <= 0.0 && !solutions.is_empty() {
+                break;
+            }
+            settings.time_limit_seconds = Some(left.max(1e-3));
+        }
+        let sol = match control.progress.as_deref_mut() {
+            Some(cb) => motus_nlp::sqp::solve(&ad, &start, &settings, cb),
+            None => motus_nlp::sqp::solve(&ad, &start, &settings, &mut |_| {}),
+        };
+        let stop = matches!(sol.status, Status::Cancelled | Status::TimeLimit);
+        solutions.push(sol);
+        if stop
+            || control
+                .cancel
+                .as_ref()
+                .is_some_and(|c| c.load(Ordering::Relaxed))
+        {
+            break;
+        }
+    }
+    let problem = ad.elements();
+    let total_seconds = clock.elapsed().as_secs_f64();
+
+    // Best success first; otherwise the least infeasible.
+    let mut order: Vec<usize> = (0..solutions.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (sa, sb) = (&solutions[a], &solutions[b]);
+        sb.status.is_success().cmp(&sa.status.is_success()).then(
+            sa.objective
+                .partial_cmp(&sb.objective)
+                .unwrap_or(std::cmp::Ordering::Equal),
+        )
+    });
+    let best = &solutions[order[0]];
+    let mut result = build_result(problem, best);
+    result.solver.seconds = total_seconds;
+    result.solver.iterations = solutions.iter().map(|s| s.iterations).sum();
+    if !best.status.is_success() {
+        result.reason = Some(diagnose(problem, assessment, best));
+    }
+    // Distinct optima: successful solves whose coordinates differ by more than 0.5 deg.
+    let mut optima: Vec<(usize, usize)> = Vec::new(); // (solution index, count)
+    for &i in order.iter().filter(|&&i| solutions[i].status.is_success()) {
+        let qi = &solutions[i].x[..21];
+        if let Some(o) = optima.iter_mut().find(|(j, _)| {
+            let qj = &solutions[*j].x[..21];
+            qi.iter().zip(qj).enumerate().all(|(k, (a, b))| {
+                if is_translation(k) {
+                    (a - b).abs() < 0.005
+                } else {
+                    (a - b).abs() < 0.5f64.to_radians()
+                }
+            })
+        }) {
+            o.1 += 1;
+        } else {
+            optima.push((i, 1));
+        }
+    }
+    result.optima = optima
+        .iter()
+        .map(|&(i, count)| {
+            let r = build_result(problem, &solutions[i]);
+            Optimum {
+                cost: r.cost,
+                status: r.status,
+                starts: count,
+                coordinates_deg: r.coordinates_deg,
+                coordinates_m: r.coordinates_m,
+                clinical_angles_deg: r.clinical_angles_deg,
+            }
+        })
+        .collect();
+    Ok(result)
+}
+
+/// Deterministic pseudo-random numbers in [-1, 1] (a 64-bit LCG; reproducible multistarts).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+fn start_points(p: &PostureProblem, options: &SolveOptions) -> Vec<Start> {
+    let mut out = Vec::new();
+    match &options.warm_start {
+        Some(w) if w.x.len() == var::N => out.push(Start {
+            x: w.x.clone(),
+            constraint_multipliers: Some(w.constraint_multipliers.clone()),
+            bound_multipliers: Some(w.bound_multipliers.clone()),
+        }),
+        Some(w) if w.x.len() == 21 => {
+            let mut q = [0.0; 21];
+            q.copy_from_slice(&w.x);
+            out.push(Start {
+                x: clamp_start(p, p.start_from_coordinates(&q)),
+                ..Start::default()
+            })
+        }
+        _ => out.push(Start {
+            x: p.default_start(),
+            ..Start::default()
+        }),
+    }
+    let mut rng = Lcg(0x5eed_1234_abcd_0001);
+    let b = &p.model.bounds;
+    for _ in 1..options.starts {
+        let mut q = [0.0; 21];
+        // Spread-out but plausible standing postures (deg): pelvis tilt/list/rotation, then per
+        // leg hip flexion/adduction/rotation, knee, ankle, subtalar, then lumbar.
+        let spread = [
+            15.0, 5.0, 10.0, 0.0, 0.0, 0.0, 20.0, 6.0, 15.0, 25.0, 12.0, 8.0,
+        ];
+        for i in 0..3 {
+            q[i] = (spread[i] * rng.next()).to_radians();
+        }
+        for s in 0..2 {
+            for k in 0..6 {
+                let i = leg_start(s) + k;
+                let mut v = (spread[6 + k] * rng.next()).to_radians();
+                if k == 3 {
+                    v = -v.abs(); // knees flexed, not hyperextended
+                }
+                q[i] = v.clamp(b.lower[i], b.upper[i]);
+            }
+        }
+        for k in 0..3 {
+            q[LUMBAR + k] = ([15.0, 5.0, 10.0][k] * rng.next()).to_radians();
+        }
+        out.push(Start {
+            x: clamp_start(p, p.start_from_coordinates(&q)),
+            ..Start::default()
+        });
+    }
+    out
+}
+
+fn clamp_start(p: &PostureProblem, mut x: Vec<f64>) -> Vec<f64> {
+    use motus_nlp::ad::Elements;
+    let (mut lo, mut hi) = (vec![0.0; var::N], vec![0.0; var::N]);
+    p.variable_bounds(&mut lo, &mut hi);
+    for i in 0..var::N {
+        x[i] = x[i].clamp(lo[i], hi[i]);
+    }
+    x
+}
+
+fn orthosis_name(o: &Orthosis) -> (&'static str, &'static str) {
+    match o {
+        Orthosis::None => ("none", "none"),
+        Orthosis::RigidAfo { .. } => ("rigid_afo", "ankle"),
+        Orthosis::AfoStops { .. } => ("afo_stops", "ankle"),
+        Orthosis::AfoSpring { .. } => ("afo_spring", "ankle"),
+        Orthosis::KneeLock { .. } => ("knee_lock", "knee"),
+    }
+}
+
+const SIDE_NAME: [&str; 2] = ["right", "left"];
+const SIDE_KEY: [&str; 2] = ["r", "l"];
+
+/// An orthosis that holds a joint outside its passive range: no posture can exist.
+fn orthosis_contradiction(m: &Model) -> Option<String> {
+    for s in 0..2 {
+        match m.orthoses[s] {
+            Orthosis::RigidAfo { angle_deg } => {
+                let i = leg_coordinate(s, LegCoord::Ankle);
+                let (lo, hi) = (deg(m.bounds.lower[i]), deg(m.bounds.upper[i]));
+                if angle_deg > hi + 1e-9 || angle_deg < lo - 1e-9 {
+                    return Some(format!(
+                        "the rigid AFO on the {} side holds the ankle at {angle_deg} deg (dorsiflexion \
+                         positive), outside its passive range of {lo:.0} to {hi:.0} deg",
+                        SIDE_NAME[s]
+                    ));
+                }
+            }
+            Orthosis::KneeLock { angle_deg } => {
+                let i = leg_coordinate(s, LegCoord::Knee);
+                let (lo, hi) = (-deg(m.bounds.upper[i]), -deg(m.bounds.lower[i]));
+                if angle_deg > hi + 1e-9 || angle_deg < lo - 1e-9 {
+                    return Some(format!(
+                        "the knee lock on the {} side holds the knee at {angle_deg} deg of flexion, \
+                         outside its passive range of {lo:.0} to {hi:.0} deg of flexion",
+                        SIDE_NAME[s]
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+/// A clinician-readable reason for a failed solve: which limits of the assessment are active
+/// and which requirement could not be met.
+fn diagnose(p: &PostureProblem, a: &Assessment, sol: &Solution) -> String {
+    let m = &p.model;
+    // Limiting features of the assessment.
+    let mut features: Vec<String> = Vec::new();
+    let roms = [&a.rom_deg.right, &a.rom_deg.left];
+    let mut contracture = |name: &str, vals: [f64; 2], what: &str| {
+        let c: Vec<f64> = vals.iter().map(|v| (-v).max(0.0)).collect();
+        if c[0] > 0.0 && c[1] > 0.0 {
+            if (c[0] - c[1]).abs() < 0.5 {
+                features.push(format!(
+                    "{what} contracture of {:.0} deg on both sides",
+                    c[0]
+                ));
+            } else {
+                features.push(format!(
+                    "{what} contractures of {:.0} deg (right) and {:.0} deg (left)",
+                    c[0], c[1]
+                ));
+            }
+        } else {
+            for s in 0..2 {
+                if c[s] > 0.0 {
+                    features.push(format!(
+                        "{what} contracture of {:.0} deg on the {} side",
+                        c[s], SIDE_NAME[s]
+                    ));
+                }
+            }
+        }
+        let _ = name;
+    };
+    contracture(
+        "knee",
+        [roms[0].knee_extension_max, roms[1].knee_extension_max],
+        "knee flexion",
+    );
+    contracture(
+        "hip",
+        [roms[0].hip_extension_max, roms[1].hip_extension_max],
+        "hip flexion",
+    );
+    contracture(
+        "ankle",
+        [
+            roms[0].ankle_dorsiflexion_max,
+            roms[1].ankle_dorsiflexion_max,
+        ],
+        "plantarflexion (equinus)",
+    );
+    contracture(
+        "ankle_df",
+        [
+            roms[0].ankle_plantarflexion_max,
+            roms[1].ankle_plantarflexion_max,
+        ],
+        "dorsiflexion",
+    );
+    for s in 0..2 {
+        let weak: Vec<&str> = (0..15)
+            .filter(|&g| m.strength[s][g] < 0.15)
+            .map(|g| GROUP_KEYS[g])
+            .collect();
+        if !weak.is_empty() {
+            features.push(format!(
+                "very weak muscle groups on the {} side ({})",
+                SIDE_NAME[s],
+                weak.join(", ")
+            ));
+        }
+        let (kind, _) = orthosis_name(&m.orthoses[s]);
+        if kind != "none" {
+            features.push(format!("the {} orthosis ({kind})", SIDE_NAME[s]));
+        }
+    }
+    if m.leg_length_difference.abs() > 0.0 {
+        features.push(format!(
+            "a leg-length difference of {:.0} mm",
+            m.leg_length_difference.abs() * 1000.0
+        ));
+    }
+    // Which requirement failed.
+    let mut failed = "the body cannot be held in static equilibrium".to_string();
+    if let Some(v) = sol.worst_violations.first() {
+        failed = match v.kind {
+            ViolationKind::Constraint(r) if (row::BOS..=row::BOS_SUM).contains(&r) => {
+                "keeps the centre of mass off the feet".into()
+            }
+            ViolationKind::Constraint(r) if r < 6 => "keeps the centre of mass off the feet".into(),
+            ViolationKind::Constraint(r) if r < 21 => {
+                format!(
+                    "leaves the {} without enough muscle strength to hold it",
+                    coordinate_phrase(r)
+                )
+            }
+            ViolationKind::Constraint(r) if (row::POSE..row::COM).contains(&r) => {
+                "makes it impossible to stand with both feet flat on the floor".into()
+            }
+            ViolationKind::Constraint(r) if (row::ORTH..row::GAUGE).contains(&r) => {
+                "conflicts with the orthosis".into()
+            }
+            _ => failed,
+        };
+    }
+    if sol.status != Status::Infeasible {
+        let status = sol.status.as_str().replace('_', " ");
+        if features.is_empty() {
+            return format!(
+                "the solver stopped ({status}) before finding a posture in equilibrium"
+            );
+        }
+        return format!(
+            "the solver stopped ({status}); limiting factors: {}",
+            features.join("; ")
+        );
+    }
+    if features.is_empty() {
+        format!("no standing posture satisfies the model: it {failed}")
+    } else {
+        let verb_fix = failed
+            .strip_prefix("keeps ")
+            .map(|r| format!("keep{} {r}", if features.len() == 1 { "s" } else { "" }));
+        match verb_fix {
+            Some(v) => format!("{} {v}", features.join(" and ")),
+            None => format!(
+                "{}: no standing posture exists that avoids this, it {failed}",
+                features.join(" and ")
+            ),
+        }
+    }
+}
+
+fn coordinate_phrase(i: usize) -> String {
+    if i >= LUMBAR {
+        return "lumbar spine".into();
+    }
+    let s = (i - 6) / 6;
+    let joint = match (i - 6) % 6 {
+        0..=2 => "hip",
+        3 => "knee",
+        4 => "ankle",
+        _ => "subtalar joint",
+    };
+    format!("{} {joint}", SIDE_NAME[s])
+}
+
+fn unsolved_result(p: &PostureProblem, status: &str, reason: String) -> PostureResult {
+    let x = p.default_start();
+    let mut r = build_result_at(p, status, &x, 0.0, (0, 0.0, f64::NAN), None);
+    r.reason = Some(reason);
+    r
+}
+
+/// Signed distance of `p` inside the convex polygon `hull` (counter-clockwise in the plane of
+/// its two coordinates, as [`convex_hull`] returns it), positive inside.
+fn inside_distance(hull: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    let mut d = f64::INFINITY;
+    let n = hull.len();
+    for k in 0..n {
+        let (a, b) = (hull[k], hull[(k + 1) % n]);
+        let (e0, e1) = (b[0] - a[0], b[1] - a[1]);
+        let len = (e0 * e0 + e1 * e1).sqrt();
+        if len < 1e-12 {
+            continue;
+        }
+        // Interior of a counter-clockwise polygon: to the left of every edge.
+        d = d.min((e0 * (p[1] - a[1]) - e1 * (p[0] - a[0])) / len);
+    }
+    d
+}
+
+/// Convex hull (Andrew's monotone chain), counter-clockwise in the plane of the two coordinates.
+fn convex_hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    pts.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut lower: Vec<[f64; 2]> = Vec::new();
+    for &p in &pts {
+        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], p) <= 0.0 {
+            lower.pop();
+        }
+        lower.push(p);
+    }
+    let mut upper: Vec<[f64; 2]> = Vec::new();
+    for &p in pts.iter().rev() {
+        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], p) <= 0.0 {
+            upper.pop();
+        }
+        upper.push(p);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    lower
+}
+
+#[cfg(test)]
+mod hull_tests {
+    use super::*;
+
+    #[test]
+    fn distance_inside_square_hull() {
+        let h = convex_hull(vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [0.5, 0.5],
+            [1.0, 1.0],
+            [0.0, 1.0],
+        ]);
+        assert_eq!(h.len(), 4);
+        assert!((inside_distance(&h, [0.5, 0.5]) - 0.5).abs() < 1e-12);
+        assert!((inside_distance(&h, [0.9, 0.5]) - 0.1).abs() < 1e-12);
+        assert!((inside_distance(&h, [1.2, 0.5]) + 0.2).abs() < 1e-12);
+    }
+}
+
+/// Builds the result of an NLP point.
+pub(crate) fn build_result(p: &PostureProblem, sol: &Solution) -> PostureResult {
+    let warm = WarmStart {
+        x: sol.x.clone(),
+        constraint_multipliers: sol.constraint_multipliers.clone(),
+        bound_multipliers: sol.bound_multipliers.clone(),
+    };
+    build_result_at(
+        p,
+        sol.status.as_str(),
+        &sol.x,
+        sol.objective,
+        (sol.iterations, sol.seconds, sol.kkt.max()),
+        Some(warm),
+    )
+}
+
+/// Builds the result at NLP point `x` with the given status, cost and (iterations, seconds, kkt).
+fn build_result_at(
+    p: &PostureProblem,
+    status: &str,
+    x: &[f64],
+    cost: f64,
+    report: (usize, f64, f64),
+    warm: Option<WarmStart>,
+) -> PostureResult {
+    let m = &p.model;
+    let bw = m.body_weight;
+    let mut q = [0.0; 21];
+    q.copy_from_slice(&x[..21]);
+
+    let mut coordinates_deg = BTreeMap::new();
+    let mut coordinates_m = BTreeMap::new();
+    for (i, name) in COORDINATES.iter().enumerate() {
+        if is_translation(i) {
+            coordinates_m.insert(name.to_string(), q[i]);
+        } else {
+            coordinates_deg.insert(name.to_string(), deg(q[i]));
+        }
+    }
+    let poses = geometry::poses(m, &q);
+
+    let mut activations = BTreeMap::new();
+    for s in 0..2 {
+        for g in 0..15 {
+            activations.insert(
+                format!("{}_{}", GROUP_KEYS[g], SIDE_KEY[s]),
+                x[var::A + 15 * s + g],
+            );
+        }
+    }
+    for (k, (name, ..)) in TRUNK_GROUPS.iter().enumerate() {
+        activations.insert(name.to_string(), x[var::T + k]);
+    }
+
+    let moments = joint_moments(p, x);
+    let mut joint_moments_nm = BTreeMap::new();
+    for i in 6..21 {
+        let (mu, pa, or) = moments[i - 6];
+        joint_moments_nm.insert(
+            COORDINATES[i].to_string(),
+            MomentsBySource {
+                muscle: mu,
+                passive: pa,
+                orthosis: or,
+            },
+        );
+    }
+
+    // Contacts in ground.
+    let mut sides = Vec::new();
+    let mut reactions = Vec::new();
+    let mut floor_pts = Vec::new();
+    for s in 0..2 {
+        let leg = &m.legs[s];
+        let sole = geometry::sole_frame(m, &poses, s);
+        let mut contact_points = Vec::new();
+        let mut total = [0.0; 3];
+        let (mut cop, mut fn_sum) = ([0.0; 3], 0.0);
+        for i in 0..4 {
+            let base = var::F + 12 * s + 3 * i;
+            let fl = [x[base] * bw, x[base + 1] * bw, x[base + 2] * bw];
+            let fg = sole.r.mul_c(fl).re();
+            let pos = sole.point_c(leg.contacts[i]).re();
+            for k in 0..3 {
+                total[k] += fg[k];
+                cop[k] += fl[1].max(0.0) * pos[k];
+            }
+            fn_sum += fl[1].max(0.0);
+            floor_pts.push([pos[0], pos[2]]);
+            contact_points.push(ContactPoint {
+                position_m: pos,
+                force_n: fg,
+            });
+        }
+        if fn_sum > 1e-9 {
+            cop = cop.map(|c| c / fn_sum);
+        } else {
+            cop = sole.point_c([0.5 * leg.contacts[2][0], 0.0, 0.0]).re();
+        }
+        reactions.push(FootReaction {
+            force_n: total,
+            cop_m: cop,
+        });
+
+        let calcn = &poses[leg_body(s, 3)].frame;
+        let back = sole.point_c([-0.03 * leg.foot / 0.26, 0.0, 0.0]).re();
+        let toe = calcn.point_c(leg.toe_tip).re();
+        let heel_lift_mm = leg.heel_lift * 1000.0;
+        let c = &leg.contacts;
+        let outline_local = [
+            c[0],
+            c[1],
+            c[3],
+            [
+                leg.toe_tip[0] - leg.sole_origin[0],
+                0.0,
+                0.5 * (c[2][2] + c[3][2]),
+            ],
+            c[2],
+        ];
+        let sole_outline: Vec<[f64; 3]> = outline_local
+            .iter()
+            .map(|l| sole.point_c(*l).re())
+            .collect();
+        let support_surface = if leg.heel_lift > 0.0 {
+            // The wedge: its top face is the sole plane from the heel to the ball, its bottom on
+            // the floor.
+            let heel_m = sole.point_c([-0.03 * leg.foot / 0.26, 0.0, 0.0]).re();
+            let ball = sole.point_c([0.5 * (c[2][0] + c[3][0]), 0.0, 0.0]).re();
+            vec![
+                heel_m,
+                ball,
+                [ball[0], 0.0, ball[2]],
+                [heel_m[0], 0.0, heel_m[2]],
+            ]
+        } else {
+            vec![]
+        };
+        let fwd = sole.r.col(0).re();
+        let heading = deg((-fwd[2]).atan2(fwd[0]));
+        let toe_out_deg = if s == 0 { -heading } else { heading };
+        let (kind, joint) = orthosis_name(&m.orthoses[s]);
+        sides.push(SideGeometry {
+            hip: poses[leg_body(s, 0)].joint_centre.re(),
+            knee: poses[leg_body(s, 1)].joint_centre.re(),
+            ankle: poses[leg_body(s, 2)].joint_centre.re(),
+            heel: back,
+            mtp: calcn.point_c(leg.mtp).re(),
+            toe,
+            sole_outline,
+            contact_points,
+            support_surface,
+            heel_lift_mm,
+            toe_out_deg,
+            orthosis: OrthosisGeometry {
+                kind: kind.into(),
+                joint: joint.into(),
+                moment_nm: x[var::ORTH + s] * bw,
+            },
+        });
+    }
+    let com = geometry::centre_of_mass(m, &q);
+    let hull = convex_hull(floor_pts);
+    let bos_margin_m = inside_distance(&hull, [com[0], com[2]]);
+
+    // Clinical angles.
+    let torso = &poses[geometry::TORSO].frame;
+    let up = torso.r.col(1).re();
+    let mut sva = [0.0; 2];
+    for s in 0..2 {
+        let sole = geometry::sole_frame(m, &poses, s);
+        let f = sole.r.col(0).re();
+        let (fx, fz) = (f[0], f[2]);
+        let n = (fx * fx + fz * fz).sqrt();
+        let knee = poses[leg_body(s, 1)].joint_centre.re();
+        let ankle = poses[leg_body(s, 2)].joint_centre.re();
+        let d = [knee[0] - ankle[0], knee[1] - ankle[1], knee[2] - ankle[2]];
+        let forward = (d[0] * fx + d[2] * fz) / n;
+        sva[s] = deg(forward.atan2(d[1]));
+    }
+    let clinical = ClinicalAngles {
+        knee_flexion_r: -deg(q[9]),
+        knee_flexion_l: -deg(q[15]),
+        hip_flexion_r: deg(q[6]),
+        hip_flexion_l: deg(q[12]),
+        ankle_dorsiflexion_r: deg(q[10]),
+        ankle_dorsiflexion_l: deg(q[16]),
+        pelvic_tilt: -deg(q[0]),
+        pelvic_obliquity: -deg(q[1]),
+        trunk_inclination: deg(up[0].atan2(up[1])),
+        shank_to_vertical_r: sva[0],
+        shank_to_vertical_l: sva[1],
+    };
+
+    let sides: [SideGeometry; 2] = [sides[0].clone(), sides[1].clone()];
+    let geometry = Geometry {
+        pelvis: poses[geometry::PELVIS].frame.p.re(),
+        lumbar: poses[geometry::TORSO].joint_centre.re(),
+        head_top: torso.point_c(m.head_top).re(),
+        r: sides[0].clone(),
+        l: sides[1].clone(),
+        com,
+        base_of_support: hull.iter().map(|p| [p[0], 0.0, p[1]]).collect(),
+    };
+    PostureResult {
+        status: status.into(),
+        reason: None,
+        coordinates_deg,
+        coordinates_m,
+        clinical_angles_deg: clinical,
+        activations,
+        joint_moments_nm,
+        ground_reaction: GroundReaction {
+            r: reactions[0].clone(),
+            l: reactions[1].clone(),
+        },
+        body_weight_n: bw,
+        com_m: com,
+        bos_margin_m,
+        cost,
+        solver: SolverReport {
+            iterations: report.0,
+            seconds: report.1,
+            kkt: report.2,
+        },
+        optima: vec![],
+        geometry,
+        warm,
+    }
+}
+
+/// (muscle, passive, orthosis) moments in N m about coordinates 6..21 at the NLP point `x`.
+fn joint_moments(p: &PostureProblem, x: &[f64]) -> Vec<(f64, f64, f64)> {
+    let m = &p.model;
+    let mut out = vec![(0.0, 0.0, 0.0); 15];
+    for s in 0..2 {
+        for c in m.curves() {
+            let i = leg_start(s) + c.coord as usize;
+            let other = c
+                .other()
+                .map(|o| x[leg_start(s) + o as usize])
+                .unwrap_or(0.0);
+            out[i - 6].0 += x[var::A + 15 * s + c.group] * m.muscle_capacity(s, c, x[i], other);
+        }
+        let j = match m.orthoses[s] {
+            Orthosis::KneeLock { .. } => leg_coordinate(s, LegCoord::Knee),
+            _ => leg_coordinate(s, LegCoord::Ankle),
+        };
+        out[j - 6].2 += x[var::ORTH + s] * m.body_weight;
+    }
+    for (k, (_, lc, sign, max)) in TRUNK_GROUPS.iter().enumerate() {
+        out[LUMBAR + lc - 6].0 += x[var::T + k] * sign * max * m.moment_scale;
+    }
+    for i in 6..21 {
+        out[i - 6].1 = m.passive_moment(i, x[i]);
+    }
+    out
+}
