@@ -83,7 +83,7 @@ pub mod row {
 /// Weight of the contact-force regularization (per squared body weight).
 pub const FORCE_REGULARIZATION: f64 = 1e-4;
 /// Weight of the base-of-support weight regularization.
-pub const BOS_REGULARIZATION: f64 = 1e-6;
+pub const BOS_REGULARIZATION: f64 = 1e-4;
 
 #[derive(Debug, Clone)]
 enum El {

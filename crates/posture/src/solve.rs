@@ -16,6 +16,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use utoipa::ToSchema;
 
+/// SQP iteration limit per start.
+pub const MAX_ITERATIONS: usize = 3000;
+
 /// Options of a posture solve.
 #[derive(Debug, Clone)]
 pub struct SolveOptions {
@@ -234,6 +237,18 @@ impl PostureResult {
 }
 
 impl WarmStart {
+    /// The NLP variables (layout in [`crate::problem::var`]).
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+    /// Constraint multipliers (empty for a start built from coordinates).
+    pub fn constraint_multipliers(&self) -> &[f64] {
+        &self.constraint_multipliers
+    }
+    /// Bound multipliers (empty for a start built from coordinates).
+    pub fn bound_multipliers(&self) -> &[f64] {
+        &self.bound_multipliers
+    }
     /// A (cold-multiplier) start from a result's coordinates.
     pub fn from_coordinates(result: &PostureResult) -> Option<WarmStart> {
         let mut q = [0.0; 21];

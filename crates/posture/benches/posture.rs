@@ -1,0 +1,89 @@
+//! Posture solve timings (issue 4 item 7). Run: `cargo bench -p motus-posture --bench posture`.
+//! Prints medians; the targets are a single solve from the default start under 20 ms, a
+//! warm-started sweep point under 5 ms and a 16-start multistart under 0.3 s.
+//! `POSTURE_BENCH_REPEATS` sets the number of repetitions (default 5).
+
+use motus_posture::assessment::Orthosis;
+use motus_posture::{Assessment, Control, SolveOptions, solve};
+use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[v.len() / 2]
+}
+
+fn main() {
+    let repeats: usize = std::env::var("POSTURE_BENCH_REPEATS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
+    let adult = Assessment::typical_adult(75.0, 1.78);
+
+    let mut single = Vec::new();
+    let mut iterations = 0;
+    for _ in 0..repeats {
+        let t = Instant::now();
+        let r = solve(&adult, &SolveOptions::default(), &mut Control::default()).expect("valid");
+        single.push(t.elapsed().as_secs_f64());
+        iterations = r.solver.iterations;
+        assert!(
+            r.status == "optimal" || r.status == "acceptable",
+            "{}",
+            r.status
+        );
+    }
+    println!(
+        "single solve, default start:  median {:8.1} ms  ({} SQP iterations; target < 20 ms)",
+        1e3 * median(single),
+        iterations
+    );
+
+    // A sweep of a rigid AFO angle: each point warm-started from the previous one (1 deg apart).
+    let with_afo = |angle: f64| {
+        let mut a = adult.clone();
+        a.orthoses.right = Orthosis::RigidAfo { angle_deg: angle };
+        a.orthoses.left = Orthosis::RigidAfo { angle_deg: angle };
+        a
+    };
+    let mut previous = solve(
+        &with_afo(0.0),
+        &SolveOptions::default(),
+        &mut Control::default(),
+    )
+    .expect("valid");
+    let mut warm = Vec::new();
+    let mut warm_iterations = Vec::new();
+    for k in 1..=repeats {
+        let options = SolveOptions {
+            warm_start: previous.warm_start(),
+            ..SolveOptions::default()
+        };
+        let t = Instant::now();
+        let r = solve(&with_afo(k as f64), &options, &mut Control::default()).expect("valid");
+        warm.push(t.elapsed().as_secs_f64());
+        warm_iterations.push(r.solver.iterations as f64);
+        previous = r;
+    }
+    println!(
+        "warm-started sweep point:     median {:8.1} ms  ({} SQP iterations; target < 5 ms)",
+        1e3 * median(warm),
+        median(warm_iterations)
+    );
+
+    let t = Instant::now();
+    let r = solve(
+        &adult,
+        &SolveOptions {
+            starts: 16,
+            ..SolveOptions::default()
+        },
+        &mut Control::default(),
+    )
+    .expect("valid");
+    println!(
+        "multistart, 16 starts:        total  {:8.1} ms  ({} distinct optima, {} SQP iterations; target < 300 ms)",
+        1e3 * t.elapsed().as_secs_f64(),
+        r.optima.len(),
+        r.solver.iterations
+    );
+}

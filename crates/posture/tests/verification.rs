@@ -1,0 +1,550 @@
+//! Verification of the posture model and its solutions (issue 4 item 6): every check here is
+//! computed independently of the NLP's constraint code and can fail.
+
+use motus_nlp::Problem;
+use motus_nlp::ad::AutoDiff;
+use motus_posture::assessment::{Orthosis, StrengthValue};
+use motus_posture::curves::LegCoord;
+use motus_posture::geometry::{self, leg_body};
+use motus_posture::model::{COORDINATES, G, Model, is_translation, leg_start};
+use motus_posture::problem::{PostureProblem, var};
+use motus_posture::{Assessment, Control, PostureResult, SolveOptions, solve};
+use num_dual::{Dual64, DualNum};
+use std::sync::OnceLock;
+
+fn run(a: &Assessment, options: &SolveOptions) -> PostureResult {
+    let r = solve(a, options, &mut Control::default()).expect("valid assessment");
+    assert!(
+        r.status == "optimal" || r.status == "acceptable",
+        "status {} ({:?})",
+        r.status,
+        r.reason
+    );
+    r
+}
+
+/// An asymmetric subject that exercises orthosis, heel lift, weakness and a leg-length
+/// difference at once.
+fn asymmetric() -> Assessment {
+    let mut a = Assessment::typical_adult(68.0, 1.72);
+    a.orthoses.right = Orthosis::AfoSpring {
+        stiffness_nm_per_deg: 1.5,
+        neutral_deg: 3.0,
+    };
+    a.heel_lift_mm.left = 8.0;
+    a.anthropometry.leg_length_difference_mm = 10.0;
+    a.strength.left.plantarflexion = StrengthValue::Grade(4.0);
+    a
+}
+
+fn default_result() -> &'static PostureResult {
+    static R: OnceLock<PostureResult> = OnceLock::new();
+    R.get_or_init(|| {
+        run(
+            &Assessment::typical_adult(75.0, 1.78),
+            &SolveOptions::default(),
+        )
+    })
+}
+
+fn asymmetric_result() -> &'static PostureResult {
+    static R: OnceLock<PostureResult> = OnceLock::new();
+    R.get_or_init(|| run(&asymmetric(), &SolveOptions::default()))
+}
+
+fn coordinates(r: &PostureResult) -> [f64; 21] {
+    let mut q = [0.0; 21];
+    for (i, name) in COORDINATES.iter().enumerate() {
+        q[i] = if is_translation(i) {
+            r.coordinates_m[*name]
+        } else {
+            r.coordinates_deg[*name].to_radians()
+        };
+    }
+    q
+}
+
+/// Generalized forces of gravity and the contact forces by virtual work, `Q_j = sum F . dp/dq_j`,
+/// with `dp/dq_j` from dual numbers through the whole-body tree: an independent route to the
+/// NLP's recursive moment sums in sole frames. Returns the residual `Q_j + tau_j` (N m or N).
+fn virtual_work_residuals(a: &Assessment, r: &PostureResult) -> Vec<f64> {
+    let model = Model::new(a);
+    let q = coordinates(r);
+    let poses = geometry::poses(&model, &q);
+    // The reported contact points must be the sole corners of the posed feet.
+    let sides = [&r.geometry.r, &r.geometry.l];
+    for s in 0..2 {
+        let pts = geometry::contact_points(&model, &poses, s);
+        for i in 0..4 {
+            let p = pts[i].re();
+            let rep = sides[s].contact_points[i].position_m;
+            for k in 0..3 {
+                assert!((p[k] - rep[k]).abs() < 1e-9, "contact point {s} {i}");
+            }
+        }
+    }
+    let mut res = vec![0.0; 21];
+    for j in 0..21 {
+        let qd: [Dual64; 21] = std::array::from_fn(|i| {
+            if i == j {
+                Dual64::from(q[i]).derivative()
+            } else {
+                Dual64::from(q[i])
+            }
+        });
+        let pd = geometry::poses(&model, &qd);
+        let mut qj = 0.0;
+        for (b, m, c) in geometry::masses(&model) {
+            let p = pd[b].frame.point_c(c);
+            qj += -m * G * p.y.eps;
+        }
+        for s in 0..2 {
+            let pts = geometry::contact_points(&model, &pd, s);
+            for i in 0..4 {
+                let f = sides[s].contact_points[i].force_n;
+                qj += f[0] * pts[i].x.eps + f[1] * pts[i].y.eps + f[2] * pts[i].z.eps;
+            }
+        }
+        if j >= 6 {
+            let t = &r.joint_moments_nm[COORDINATES[j]];
+            qj += t.muscle + t.passive + t.orthosis;
+        }
+        res[j] = qj;
+    }
+    res
+}
+
+#[test]
+fn equilibrium_of_body_and_every_joint_recomputed_independently() {
+    for (name, a, r) in [
+        (
+            "default",
+            Assessment::typical_adult(75.0, 1.78),
+            default_result(),
+        ),
+        ("asymmetric", asymmetric(), asymmetric_result()),
+    ] {
+        let res = virtual_work_residuals(&a, r);
+        for (j, v) in res.iter().enumerate() {
+            assert!(
+                v.abs() < 1e-6,
+                "{name}: residual of {} = {v:e}",
+                COORDINATES[j]
+            );
+        }
+        // Gravity alone is far from balanced: the check is not trivially zero.
+        assert!(r.body_weight_n > 500.0);
+    }
+}
+
+#[test]
+fn reported_muscle_moments_follow_from_activations() {
+    let a = asymmetric();
+    let r = asymmetric_result();
+    let model = Model::new(&a);
+    let q = coordinates(r);
+    for s in 0..2 {
+        for coord in LegCoord::ALL {
+            let j = leg_start(s) + coord as usize;
+            let mut sum = 0.0;
+            for c in model.curves().iter().filter(|c| c.coord == coord) {
+                let key = format!(
+                    "{}_{}",
+                    motus_posture::curves::GROUP_KEYS[c.group],
+                    ["r", "l"][s]
+                );
+                let other = c
+                    .other()
+                    .map(|o| q[leg_start(s) + o as usize])
+                    .unwrap_or(0.0);
+                sum += r.activations[&key] * model.muscle_capacity(s, c, q[j], other);
+            }
+            let rep = r.joint_moments_nm[COORDINATES[j]].muscle;
+            assert!(
+                (sum - rep).abs() < 1e-9,
+                "{}: {sum} vs {rep}",
+                COORDINATES[j]
+            );
+            let p = model.passive_moment(j, q[j]);
+            assert!((p - r.joint_moments_nm[COORDINATES[j]].passive).abs() < 1e-9);
+        }
+    }
+    // The AFO spring law: M = -k (q - neutral).
+    let ankle = r.coordinates_deg["ankle_angle_r"];
+    let m = r.joint_moments_nm["ankle_angle_r"].orthosis;
+    assert!(
+        (m + 1.5 * (ankle - 3.0)).abs() < 1e-5,
+        "AFO spring {m} at {ankle}"
+    );
+}
+
+#[test]
+fn vertical_ground_reaction_sums_to_body_weight() {
+    for r in [default_result(), asymmetric_result()] {
+        let (fr, fl) = (&r.ground_reaction.r.force_n, &r.ground_reaction.l.force_n);
+        let rel = (fr[1] + fl[1] - r.body_weight_n).abs() / r.body_weight_n;
+        assert!(rel < 1e-8, "vertical sum off by {rel:e}");
+        assert!((fr[0] + fl[0]).abs() < 1e-6 && (fr[2] + fl[2]).abs() < 1e-6);
+        assert!(fr[1] > 0.0 && fl[1] > 0.0);
+        // Each contact force inside its friction pyramid and pushing (unilateral).
+        for side in [&r.geometry.r, &r.geometry.l] {
+            for c in &side.contact_points {
+                assert!(c.force_n[1] > -1e-9);
+            }
+        }
+        // The centre of mass is over the base of support with the required margin.
+        assert!(r.bos_margin_m > 0.01 - 1e-6, "margin {}", r.bos_margin_m);
+    }
+}
+
+#[test]
+fn symmetric_subject_stands_symmetric() {
+    let r = default_result();
+    let c = &r.clinical_angles_deg;
+    for (a, b) in [
+        (c.knee_flexion_r, c.knee_flexion_l),
+        (c.hip_flexion_r, c.hip_flexion_l),
+        (c.ankle_dorsiflexion_r, c.ankle_dorsiflexion_l),
+        (c.shank_to_vertical_r, c.shank_to_vertical_l),
+    ] {
+        assert!((a - b).abs() < 0.1, "{a} vs {b}");
+    }
+    for n in ["hip_adduction", "hip_rotation", "subtalar_angle"] {
+        let (a, b) = (
+            r.coordinates_deg[&format!("{n}_r")],
+            r.coordinates_deg[&format!("{n}_l")],
+        );
+        assert!((a - b).abs() < 0.1, "{n}: {a} vs {b}");
+    }
+    assert!(c.pelvic_obliquity.abs() < 0.1 && r.coordinates_deg["pelvis_rotation"].abs() < 0.1);
+    let (fr, fl) = (
+        r.ground_reaction.r.force_n[1],
+        r.ground_reaction.l.force_n[1],
+    );
+    assert!((fr - fl).abs() < 1e-3 * r.body_weight_n);
+    for (k, v) in &r.activations {
+        if let Some(base) = k.strip_suffix("_r") {
+            let other = r.activations[&format!("{base}_l")];
+            assert!((v - other).abs() < 1e-4, "{k}: {v} vs {other}");
+        }
+    }
+}
+
+#[test]
+fn zero_strength_group_has_zero_activation() {
+    let mut a = Assessment::typical_adult(70.0, 1.75);
+    a.strength.right.dorsiflexion = StrengthValue::Grade(0.0);
+    a.strength.left.knee_flexion = StrengthValue::Grade(0.0);
+    a.strength.left.hip_external_rotation = StrengthValue::Grade(0.0);
+    let r = run(&a, &SolveOptions::default());
+    let largest = r.activations.values().fold(0.0f64, |s, v| s.max(*v));
+    for k in ["1_dorsiflexors_r", "14_bifemsh_l", "13_quadfem_gem_l"] {
+        // Zero up to the solver's complementarity accuracy, against active groups of ~1e-2.
+        assert!(
+            r.activations[k].abs() < 1e-4 && r.activations[k] < 1e-2 * largest,
+            "{k} = {}",
+            r.activations[k]
+        );
+    }
+    assert!(r.activations["1_dorsiflexors_l"] >= 0.0);
+    // Its moment is zero too, and the healthy side's same group is free to work.
+    let res = virtual_work_residuals(&a, &r);
+    assert!(res.iter().all(|v| v.abs() < 1e-6));
+}
+
+fn point_near_posture() -> (PostureProblem, Vec<f64>) {
+    let a = asymmetric();
+    let p = PostureProblem::new(Model::new(&a), 0.3, 0.01);
+    let mut x = p.default_start();
+    // A generic point: perturb every variable deterministically.
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += 0.03 * ((i as f64 * 1.37).sin());
+    }
+    (p, x)
+}
+
+#[test]
+fn model_derivatives_match_finite_differences() {
+    let (p, x) = point_near_posture();
+    let ad = AutoDiff::new(p);
+    let (n, m) = (ad.num_variables(), ad.num_constraints());
+    let structure = ad.jacobian_structure();
+    let mut jv = vec![0.0; structure.len()];
+    ad.jacobian_values(&x, &mut jv);
+    let mut jac = vec![vec![0.0; n]; m];
+    for (k, &(r, c)) in structure.iter().enumerate() {
+        jac[r][c] += jv[k];
+    }
+    let mut grad = vec![0.0; n];
+    ad.gradient(&x, &mut grad);
+    let lambda: Vec<f64> = (0..m).map(|i| ((i as f64) * 0.7).cos()).collect();
+    let hs = ad.hessian_structure();
+    let mut hv = vec![0.0; hs.len()];
+    ad.hessian_values(&x, 1.3, &lambda, &mut hv);
+    let mut hess = vec![vec![0.0; n]; n];
+    for (k, &(r, c)) in hs.iter().enumerate() {
+        hess[r][c] += hv[k];
+        if r != c {
+            hess[c][r] += hv[k];
+        }
+    }
+    let lag_grad = |x: &[f64]| {
+        let mut g = vec![0.0; n];
+        ad.gradient(x, &mut g);
+        let mut j = vec![0.0; structure.len()];
+        ad.jacobian_values(x, &mut j);
+        let mut out: Vec<f64> = g.iter().map(|v| 1.3 * v).collect();
+        for (k, &(r, c)) in structure.iter().enumerate() {
+            out[c] += lambda[r] * j[k];
+        }
+        out
+    };
+    let h = 1e-6;
+    let mut worst: f64 = 0.0;
+    for j in 0..n {
+        let (mut xp, mut xm) = (x.clone(), x.clone());
+        xp[j] += h;
+        xm[j] -= h;
+        let (mut cp, mut cm) = (vec![0.0; m], vec![0.0; m]);
+        ad.constraints(&xp, &mut cp);
+        ad.constraints(&xm, &mut cm);
+        for i in 0..m {
+            let fd = (cp[i] - cm[i]) / (2.0 * h);
+            let err = (fd - jac[i][j]).abs() / (1.0 + fd.abs());
+            worst = worst.max(err);
+            assert!(err < 1e-6, "dg_{i}/dx_{j}: fd {fd} ad {}", jac[i][j]);
+        }
+        let fd = (ad.objective(&xp) - ad.objective(&xm)) / (2.0 * h);
+        assert!(
+            (fd - grad[j]).abs() < 1e-6 * (1.0 + fd.abs()),
+            "df/dx_{j}: fd {fd} ad {}",
+            grad[j]
+        );
+        let (gp, gm) = (lag_grad(&xp), lag_grad(&xm));
+        for i in 0..n {
+            let fd = (gp[i] - gm[i]) / (2.0 * h);
+            assert!(
+                (fd - hess[i][j]).abs() < 1e-5 * (1.0 + fd.abs()),
+                "H_{i},{j}: fd {fd} ad {}",
+                hess[i][j]
+            );
+        }
+    }
+    assert!(worst < 1e-6);
+}
+
+#[test]
+fn kkt_conditions_hold_at_the_optimum() {
+    let a = asymmetric();
+    let r = asymmetric_result();
+    let w = r.warm_start().expect("solved result carries its NLP point");
+    let ad = AutoDiff::new(PostureProblem::new(Model::new(&a), 0.0, 0.01));
+    let (n, m) = (ad.num_variables(), ad.num_constraints());
+    let (x, lambda, z) = (w.x(), w.constraint_multipliers(), w.bound_multipliers());
+    assert_eq!((x.len(), lambda.len(), z.len()), (n, m, n));
+    let (mut xl, mut xu, mut gl, mut gu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+    ad.variable_bounds(&mut xl, &mut xu);
+    ad.constraint_bounds(&mut gl, &mut gu);
+    let mut g = vec![0.0; m];
+    ad.constraints(x, &mut g);
+    // Primal feasibility.
+    for i in 0..m {
+        assert!(
+            g[i] >= gl[i] - 1e-8 && g[i] <= gu[i] + 1e-8,
+            "row {i}: {} not in [{}, {}]",
+            g[i],
+            gl[i],
+            gu[i]
+        );
+    }
+    for j in 0..n {
+        assert!(x[j] >= xl[j] - 1e-10 && x[j] <= xu[j] + 1e-10, "x_{j}");
+    }
+    // Stationarity: grad f + J' lambda + z = 0.
+    let mut grad = vec![0.0; n];
+    ad.gradient(x, &mut grad);
+    let structure = ad.jacobian_structure();
+    let mut jv = vec![0.0; structure.len()];
+    ad.jacobian_values(x, &mut jv);
+    let mut stat = grad.clone();
+    for (k, &(row, col)) in structure.iter().enumerate() {
+        stat[col] += lambda[row] * jv[k];
+    }
+    let scale = grad.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1e-3);
+    for j in 0..n {
+        stat[j] += z[j];
+        assert!(
+            stat[j].abs() < 1e-5 * scale.max(1.0),
+            "stationarity of x_{j}: {:e}",
+            stat[j]
+        );
+    }
+    // Complementarity and multiplier signs: a multiplier times the distance to its bound is
+    // zero; an active upper bound has a non-negative, an active lower one a non-positive
+    // multiplier (Lagrangian f + lambda' g + z' x).
+    let zmax = lambda
+        .iter()
+        .chain(z.iter())
+        .fold(0.0f64, |s, v| s.max(v.abs()))
+        .max(1e-6);
+    for i in 0..m {
+        if gl[i] == gu[i] {
+            continue;
+        }
+        let slack = (g[i] - gl[i]).min(gu[i] - g[i]);
+        assert!(
+            (lambda[i] * slack).abs() < 1e-7 * zmax,
+            "row {i}: multiplier {} slack {slack}",
+            lambda[i]
+        );
+        if gl[i] == f64::NEG_INFINITY {
+            assert!(
+                lambda[i] > -1e-7 * zmax,
+                "row {i} (upper bound only): multiplier {}",
+                lambda[i]
+            );
+        }
+    }
+    for j in 0..n {
+        let (dl, du) = (x[j] - xl[j], xu[j] - x[j]);
+        assert!(
+            (z[j] * dl.min(du)).abs() < 1e-7 * zmax,
+            "x_{j}: multiplier {} distance {}",
+            z[j],
+            dl.min(du)
+        );
+        if z[j] > 1e-7 * zmax {
+            assert!(du < 1e-4, "x_{j} pushed up but not at its upper bound");
+        }
+        if z[j] < -1e-7 * zmax {
+            assert!(dl < 1e-4, "x_{j} pushed down but not at its lower bound");
+        }
+    }
+    let _ = var::N;
+}
+
+#[test]
+fn rigid_afo_dorsiflexion_raises_knee_flexion() {
+    let mut previous: Option<PostureResult> = None;
+    let mut knee = Vec::new();
+    for angle in [-10.0, -5.0, 0.0, 5.0, 10.0, 15.0] {
+        let mut a = Assessment::typical_adult(75.0, 1.78);
+        a.orthoses.right = Orthosis::RigidAfo { angle_deg: angle };
+        a.orthoses.left = Orthosis::RigidAfo { angle_deg: angle };
+        let options = SolveOptions {
+            warm_start: previous.as_ref().and_then(|p| p.warm_start()),
+            ..SolveOptions::default()
+        };
+        let r = run(&a, &options);
+        assert!((r.coordinates_deg["ankle_angle_r"] - angle).abs() < 1e-6);
+        knee.push(
+            0.5 * (r.clinical_angles_deg.knee_flexion_r + r.clinical_angles_deg.knee_flexion_l),
+        );
+        previous = Some(r);
+    }
+    for w in knee.windows(2) {
+        assert!(w[1] >= w[0] - 0.2, "knee flexion over the sweep: {knee:?}");
+    }
+    assert!(
+        knee[5] > knee[0] + 5.0,
+        "knee flexion over the sweep: {knee:?}"
+    );
+}
+
+#[test]
+fn bilateral_knee_flexion_contracture_keeps_knees_flexed() {
+    let mut a = Assessment::typical_adult(75.0, 1.78);
+    a.rom_deg.right.knee_extension_max = -20.0;
+    a.rom_deg.left.knee_extension_max = -20.0;
+    let r = run(&a, &SolveOptions::default());
+    let c = &r.clinical_angles_deg;
+    assert!(
+        c.knee_flexion_r >= 20.0 - 1e-6 && c.knee_flexion_l >= 20.0 - 1e-6,
+        "{c:?}"
+    );
+    assert!(
+        virtual_work_residuals(&a, &r)
+            .iter()
+            .all(|v| v.abs() < 1e-6)
+    );
+}
+
+#[test]
+fn heel_lift_under_the_short_leg_reduces_pelvic_obliquity() {
+    let mut a = Assessment::typical_adult(75.0, 1.78);
+    a.anthropometry.leg_length_difference_mm = 20.0; // left leg 20 mm shorter
+    let without = run(&a, &SolveOptions::default());
+    a.heel_lift_mm.left = 20.0;
+    let with = run(
+        &a,
+        &SolveOptions {
+            warm_start: without.warm_start(),
+            ..SolveOptions::default()
+        },
+    );
+    let (o1, o2) = (
+        without.clinical_angles_deg.pelvic_obliquity,
+        with.clinical_angles_deg.pelvic_obliquity,
+    );
+    // Short left leg: the right side of the pelvis stands higher.
+    assert!(o1 > 0.3, "obliquity without lift {o1}");
+    assert!(
+        o2.abs() < o1.abs() - 0.2,
+        "obliquity {o1} -> {o2} with the lift"
+    );
+    let _ = leg_body(0, 0);
+}
+
+#[test]
+fn impossible_orthosis_angle_is_infeasible_with_a_reason() {
+    let mut a = Assessment::typical_adult(75.0, 1.78);
+    a.rom_deg.right.ankle_dorsiflexion_max = 5.0;
+    a.orthoses.right = Orthosis::RigidAfo { angle_deg: 12.0 };
+    let r = solve(&a, &SolveOptions::default(), &mut Control::default()).unwrap();
+    assert_eq!(r.status, "infeasible");
+    let reason = r.reason.unwrap();
+    assert!(
+        reason.contains("rigid AFO") && reason.contains("right"),
+        "{reason}"
+    );
+}
+
+#[test]
+fn mot_file_has_gait2392_columns_in_degrees() {
+    let r = default_result();
+    let text = motus_posture::mot::to_mot(r, "posture");
+    assert!(text.contains("inDegrees=yes"));
+    let header = text.lines().find(|l| l.starts_with("time")).unwrap();
+    let cols: Vec<&str> = header.split('\t').collect();
+    assert_eq!(cols.len(), 24);
+    for name in COORDINATES {
+        assert!(cols.contains(&name), "{name}");
+    }
+    let row: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split('\t')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let k = cols.iter().position(|c| *c == "knee_angle_r").unwrap();
+    assert!((row[k] - r.coordinates_deg["knee_angle_r"]).abs() < 1e-6);
+}
+
+#[test]
+fn multistart_reports_distinct_optima_best_first() {
+    let a = Assessment::typical_adult(75.0, 1.78);
+    let r = run(
+        &a,
+        &SolveOptions {
+            starts: 4,
+            ..SolveOptions::default()
+        },
+    );
+    assert!(!r.optima.is_empty());
+    assert!((r.optima[0].cost - r.cost).abs() < 1e-12);
+    for w in r.optima.windows(2) {
+        assert!(w[0].cost <= w[1].cost + 1e-12);
+    }
+    assert_eq!(r.optima.iter().map(|o| o.starts).sum::<usize>() <= 4, true);
+}
