@@ -1,1 +1,194 @@
-fn main() {}
+//! The `motus` binary: the web service (`serve`, the default), token administration, local
+//! solves and the OpenAPI document.
+
+use std::io::Read;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::{Parser, Subcommand};
+use serde_json::Value;
+
+use motus::config::Config;
+use motus::models::{JobControl, Outcome, RunError};
+use motus::store::tokens::Role;
+
+/// Motus: clinical posture prediction and human movement optimization as a web service.
+#[derive(Parser)]
+#[command(version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    config: Config,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the HTTP server (the default): REST API under /api/v1, OpenAPI at /openapi.json,
+    /// interactive docs at /docs, browser interface at /.
+    Serve,
+    /// Manage bearer tokens.
+    Token {
+        #[command(subcommand)]
+        command: TokenCommand,
+    },
+    /// Solve a model locally without a server; writes the result JSON to stdout.
+    Solve(SolveArgs),
+    /// Print the OpenAPI document (regenerate the committed copy with
+    /// `motus openapi > openapi/openapi.json`).
+    Openapi,
+}
+
+#[derive(Subcommand)]
+enum TokenCommand {
+    /// Create a token for an organization (created if needed); prints only the token.
+    Create {
+        /// Organization name.
+        #[arg(long)]
+        org: String,
+        /// Role of the token.
+        #[arg(long, default_value = "clinician", value_parser = ["admin", "clinician"])]
+        role: String,
+        /// Free-text label (e.g. who holds the token).
+        #[arg(long)]
+        label: Option<String>,
+    },
+}
+
+#[derive(clap::Args)]
+struct SolveArgs {
+    /// Model kind (a job kind, e.g. posture).
+    model: String,
+    /// Model input as JSON (`-` for stdin); for posture, an assessment.
+    #[arg(long)]
+    input: PathBuf,
+    /// Write the figure (SVG) to this file.
+    #[arg(long)]
+    svg: Option<PathBuf>,
+    /// Number of starting points (multistart); sets the `starts` option.
+    #[arg(long)]
+    starts: Option<u32>,
+    /// Further model options as a JSON object, e.g. '{"starts": 4}'.
+    #[arg(long)]
+    options: Option<String>,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let filter = tracing_subscriber::EnvFilter::try_new(&cli.config.log)
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .init();
+    let result = match cli.command.unwrap_or(Command::Serve) {
+        Command::Serve => runtime().and_then(|rt| rt.block_on(motus::server::serve(cli.config))),
+        Command::Token {
+            command: TokenCommand::Create { org, role, label },
+        } => runtime()
+            .and_then(|rt| rt.block_on(token_create(&cli.config, &org, &role, label.as_deref()))),
+        Command::Solve(args) => solve(&cli.config, args),
+        Command::Openapi => serde_json::to_string_pretty(&motus::api::openapi())
+            .map(|s| println!("{s}"))
+            .map_err(|e| e.to_string()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("motus: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn runtime() -> Result<tokio::runtime::Runtime, String> {
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| e.to_string())
+}
+
+async fn token_create(
+    cfg: &Config,
+    org: &str,
+    role: &str,
+    label: Option<&str>,
+) -> Result<(), String> {
+    let org = org.trim();
+    if org.is_empty() || org.len() > 100 {
+        return Err("--org must be 1 to 100 characters".into());
+    }
+    let role = Role::parse(role).ok_or("--role must be admin or clinician")?;
+    let db = motus::server::open_store(cfg).await?;
+    let token = db
+        .create_token(org, role, label)
+        .await
+        .map_err(|e| e.to_string())?;
+    println!("{token}");
+    Ok(())
+}
+
+fn solve(cfg: &Config, args: SolveArgs) -> Result<(), String> {
+    let registry = cfg.registry();
+    let model = registry.get(&args.model).ok_or_else(|| {
+        let kinds: Vec<&str> = registry.kinds().collect();
+        format!(
+            "unknown model '{}'; available: {}",
+            args.model,
+            kinds.join(", ")
+        )
+    })?;
+    let text = if args.input.as_os_str() == "-" {
+        let mut s = String::new();
+        std::io::stdin()
+            .read_to_string(&mut s)
+            .map_err(|e| e.to_string())?;
+        s
+    } else {
+        std::fs::read_to_string(&args.input)
+            .map_err(|e| format!("cannot read {}: {e}", args.input.display()))?
+    };
+    let input: Value =
+        serde_json::from_str(&text).map_err(|e| format!("input is not valid JSON: {e}"))?;
+    let mut options: Value = match &args.options {
+        Some(s) => {
+            serde_json::from_str(s).map_err(|e| format!("--options is not valid JSON: {e}"))?
+        }
+        None => Value::Object(Default::default()),
+    };
+    if let Some(n) = args.starts {
+        match options.as_object_mut() {
+            Some(o) => {
+                o.insert("starts".into(), n.into());
+            }
+            None => return Err("--options must be a JSON object".into()),
+        }
+    }
+    model
+        .validate(&input, &options)
+        .map_err(|e| format!("invalid input: {}: {}", e.field, e.message))?;
+    let ctl = JobControl::new(Duration::from_secs_f64(cfg.job_time_limit_s));
+    let started = std::time::Instant::now();
+    let result = match model.run(&input, &options, &ctl) {
+        Ok(Outcome::Succeeded { result }) => result,
+        Ok(Outcome::Infeasible { result, reason }) => {
+            eprintln!("infeasible: {reason}");
+            result
+        }
+        Err(RunError::Stopped(r)) => return Err(format!("solve stopped: {r:?}")),
+        Err(RunError::Failed(reason)) => return Err(format!("solve failed: {reason}")),
+    };
+    eprintln!("solved in {:.3} s", started.elapsed().as_secs_f64());
+    if let Some(path) = &args.svg {
+        let svg = model
+            .figure_svg(&result)
+            .ok_or_else(|| format!("model '{}' draws no figure", model.kind()))?;
+        std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&result).map_err(|e| e.to_string())?
+    );
+    Ok(())
+}

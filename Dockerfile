@@ -1,0 +1,26 @@
+# Multi-stage build of the Motus server.
+#   docker build -t motus .
+#   docker run -p 8080:8080 -v motus-data:/data motus
+# The admin token of the first start is printed in the log and written to /data/admin-token.
+
+FROM rust:1.95-slim-bookworm AS build
+WORKDIR /src
+COPY . .
+RUN cargo build --release --locked --bin motus
+
+FROM debian:bookworm-slim
+RUN useradd --system --uid 10001 --home-dir /app --shell /usr/sbin/nologin motus \
+    && mkdir -p /data /app \
+    && chown motus:motus /data
+COPY --from=build /src/target/release/motus /usr/local/bin/motus
+COPY --from=build /src/static /app/static
+WORKDIR /app
+USER motus
+ENV MOTUS_BIND=0.0.0.0:8080 \
+    MOTUS_DATA_DIR=/data \
+    MOTUS_STATIC_DIR=/app/static \
+    MOTUS_LOG=info
+VOLUME ["/data"]
+EXPOSE 8080
+ENTRYPOINT ["/usr/local/bin/motus"]
+CMD ["serve"]

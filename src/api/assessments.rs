@@ -1,0 +1,148 @@
+//! Assessments of a patient: immutable versions. `POST` adds the next version; there is no
+//! update or delete of a version (a correction is a new version).
+
+use axum::Json;
+use axum::extract::State;
+use axum::http::StatusCode;
+use serde::Deserialize;
+use serde_json::Value;
+use utoipa::ToSchema;
+
+use super::ApiContext;
+use super::error::{Error, ErrorBody, Result};
+use super::extract::{ApiJson, PathId, PathIds};
+use crate::models::assessment::validate_assessment;
+use crate::store::assessments::Assessment;
+use crate::store::audit::{Action, Touch};
+use crate::store::tokens::Principal;
+
+/// Body of `POST /api/v1/patients/{id}/assessments`.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AssessmentInput {
+    /// Why this version was made (at most 500 characters), e.g. "initial" or "corrected ROM".
+    #[serde(default)]
+    pub note: Option<String>,
+    /// The assessment (anthropometry, strength, range of motion, orthoses, heel lifts).
+    #[schema(value_type = motus_posture::Assessment)]
+    pub data: Value,
+}
+
+fn touch(a: &Assessment) -> Touch {
+    Touch {
+        patient_id: a.patient_id,
+        resource: "assessment",
+        resource_id: a.id,
+    }
+}
+
+/// Add an assessment version to a patient.
+#[utoipa::path(post, path = "/api/v1/patients/{id}/assessments", tag = "assessments",
+    request_body = AssessmentInput, params(("id" = i64, Path, description = "Patient id")),
+    security(("bearer" = [])),
+    responses((status = 201, body = Assessment), (status = 401, body = ErrorBody),
+        (status = 404, body = ErrorBody), (status = 422, description = "Invalid field (path in `field`, e.g. `data.anthropometry.mass_kg`)", body = ErrorBody)))]
+pub async fn create_assessment(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    PathId(patient_id): PathId,
+    ApiJson(input): ApiJson<AssessmentInput>,
+) -> Result<(StatusCode, Json<Assessment>)> {
+    if let Some(n) = &input.note
+        && n.chars().count() > 500
+    {
+        return Err(Error::invalid("note", "must be at most 500 characters"));
+    }
+    // Existence first, so that a foreign patient id answers 404 rather than a validation error.
+    ctx.db
+        .get_patient(who.org_id, patient_id)
+        .await?
+        .ok_or(Error::NotFound("patient"))?;
+    validate_assessment(&input.data).map_err(|e| Error::from(e.prefixed("data")))?;
+    let a = ctx
+        .db
+        .create_assessment(
+            who.org_id,
+            patient_id,
+            who.token_id,
+            input.note.as_deref(),
+            &input.data,
+        )
+        .await?
+        .ok_or(Error::NotFound("patient"))?;
+    ctx.db
+        .audit(who.org_id, who.token_id, Action::Create, &[touch(&a)])
+        .await?;
+    tracing::info!(
+        patient_id,
+        assessment_id = a.id,
+        version = a.version,
+        "assessment created"
+    );
+    Ok((StatusCode::CREATED, Json(a)))
+}
+
+/// List a patient's assessment versions, oldest first.
+#[utoipa::path(get, path = "/api/v1/patients/{id}/assessments", tag = "assessments",
+    params(("id" = i64, Path, description = "Patient id")), security(("bearer" = [])),
+    responses((status = 200, body = Vec<Assessment>), (status = 401, body = ErrorBody),
+        (status = 404, body = ErrorBody)))]
+pub async fn list_assessments(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    PathId(patient_id): PathId,
+) -> Result<Json<Vec<Assessment>>> {
+    ctx.db
+        .get_patient(who.org_id, patient_id)
+        .await?
+        .ok_or(Error::NotFound("patient"))?;
+    let list = ctx.db.list_assessments(who.org_id, patient_id).await?;
+    let touches: Vec<Touch> = list.iter().map(touch).collect();
+    ctx.db
+        .audit(who.org_id, who.token_id, Action::Read, &touches)
+        .await?;
+    Ok(Json(list))
+}
+
+/// Get one version of a patient's assessment.
+#[utoipa::path(get, path = "/api/v1/patients/{id}/assessments/{version}", tag = "assessments",
+    params(("id" = i64, Path, description = "Patient id"), ("version" = i64, Path, description = "Version, from 1")),
+    security(("bearer" = [])),
+    responses((status = 200, body = Assessment), (status = 401, body = ErrorBody), (status = 404, body = ErrorBody)))]
+pub async fn get_assessment_version(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    PathIds(patient_id, version): PathIds,
+) -> Result<Json<Assessment>> {
+    let a = ctx
+        .db
+        .list_assessments(who.org_id, patient_id)
+        .await?
+        .into_iter()
+        .find(|a| a.version == version)
+        .ok_or(Error::NotFound("assessment"))?;
+    ctx.db
+        .audit(who.org_id, who.token_id, Action::Read, &[touch(&a)])
+        .await?;
+    Ok(Json(a))
+}
+
+/// Get an assessment by its id (as used by jobs' `assessment_id`).
+#[utoipa::path(get, path = "/api/v1/assessments/{id}", tag = "assessments",
+    params(("id" = i64, Path, description = "Assessment id")), security(("bearer" = [])),
+    responses((status = 200, body = Assessment), (status = 401, body = ErrorBody), (status = 404, body = ErrorBody)))]
+pub async fn get_assessment(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    PathId(id): PathId,
+) -> Result<Json<Assessment>> {
+    let a = ctx
+        .db
+        .get_assessment(who.org_id, id)
+        .await?
+        .ok_or(Error::NotFound("assessment"))?;
+    ctx.db
+        .audit(who.org_id, who.token_id, Action::Read, &[touch(&a)])
+        .await?;
+    Ok(Json(a))
+}

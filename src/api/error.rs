@@ -1,0 +1,144 @@
+//! The one error type of the HTTP layer. Every failure becomes
+//! `{"error": {"code": "...", "message": "...", "field": "..."}}` with a 4xx status, except real
+//! internal faults (database down, ...), which are logged with ids only and answer 500.
+
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use crate::models::FieldError;
+use crate::store::StoreError;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// No or an invalid bearer token.
+    #[error("a valid bearer token is required")]
+    Unauthorized,
+    /// The token's role may not do this.
+    #[error("{0}")]
+    Forbidden(&'static str),
+    /// The resource does not exist in the caller's organization.
+    #[error("{0} not found")]
+    NotFound(&'static str),
+    /// A value is out of its range, of the wrong type, unknown, ... (422).
+    #[error("{message}")]
+    Invalid {
+        field: Option<String>,
+        message: String,
+    },
+    /// The request cannot be parsed at all (400).
+    #[error("{message}")]
+    BadRequest { code: &'static str, message: String },
+    /// The request conflicts with the current state (409).
+    #[error("{message}")]
+    Conflict {
+        code: &'static str,
+        field: Option<String>,
+        message: String,
+    },
+    #[error("request body exceeds {0} bytes")]
+    PayloadTooLarge(usize),
+    #[error("content type must be application/json")]
+    UnsupportedMediaType,
+    #[error("method not allowed")]
+    MethodNotAllowed,
+    #[error("internal error")]
+    Internal(String),
+}
+
+impl Error {
+    pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Invalid {
+            field: Some(field.into()),
+            message: message.into(),
+        }
+    }
+
+    fn status_code(&self) -> (StatusCode, &'static str) {
+        match self {
+            Error::Unauthorized => (StatusCode::UNAUTHORIZED, "unauthorized"),
+            Error::Forbidden(_) => (StatusCode::FORBIDDEN, "forbidden"),
+            Error::NotFound(_) => (StatusCode::NOT_FOUND, "not_found"),
+            Error::Invalid { .. } => (StatusCode::UNPROCESSABLE_ENTITY, "invalid"),
+            Error::BadRequest { code, .. } => (StatusCode::BAD_REQUEST, code),
+            Error::Conflict { code, .. } => (StatusCode::CONFLICT, code),
+            Error::PayloadTooLarge(_) => (StatusCode::PAYLOAD_TOO_LARGE, "payload_too_large"),
+            Error::UnsupportedMediaType => {
+                (StatusCode::UNSUPPORTED_MEDIA_TYPE, "unsupported_media_type")
+            }
+            Error::MethodNotAllowed => (StatusCode::METHOD_NOT_ALLOWED, "method_not_allowed"),
+            Error::Internal(_) => (StatusCode::INTERNAL_SERVER_ERROR, "internal"),
+        }
+    }
+}
+
+impl From<FieldError> for Error {
+    fn from(e: FieldError) -> Self {
+        Error::Invalid {
+            field: (!e.field.is_empty()).then_some(e.field),
+            message: e.message,
+        }
+    }
+}
+
+impl From<StoreError> for Error {
+    fn from(e: StoreError) -> Self {
+        Error::Internal(e.to_string())
+    }
+}
+
+impl From<sqlx::Error> for Error {
+    fn from(e: sqlx::Error) -> Self {
+        Error::Internal(e.to_string())
+    }
+}
+
+/// The error body.
+#[derive(Debug, Serialize, ToSchema)]
+#[schema(example = json!({"error": {"code": "invalid", "message": "must be between 1900 and 2100", "field": "birth_year"}}))]
+pub struct ErrorBody {
+    pub error: ErrorDetail,
+}
+
+#[derive(Debug, Serialize, ToSchema)]
+pub struct ErrorDetail {
+    /// Machine-readable code: `unauthorized`, `forbidden`, `not_found`, `invalid`,
+    /// `malformed_json`, `conflict`, `idempotency_key_reused`, `payload_too_large`, ...
+    pub code: String,
+    /// What is wrong, naming the limit.
+    pub message: String,
+    /// JSON path of the offending field (e.g. `input.anthropometry.mass_kg`), when there is one.
+    pub field: Option<String>,
+}
+
+impl IntoResponse for Error {
+    fn into_response(self) -> Response {
+        let (status, code) = self.status_code();
+        if let Error::Internal(detail) = &self {
+            // The detail comes from the database driver and never contains request values.
+            tracing::error!(error = %detail, "internal error");
+        }
+        let field = match &self {
+            Error::Invalid { field, .. } | Error::Conflict { field, .. } => field.clone(),
+            _ => None,
+        };
+        let body = ErrorBody {
+            error: ErrorDetail {
+                code: code.to_string(),
+                message: self.to_string(),
+                field,
+            },
+        };
+        let mut resp = (status, axum::Json(body)).into_response();
+        if matches!(self, Error::Unauthorized) {
+            resp.headers_mut().insert(
+                header::WWW_AUTHENTICATE,
+                HeaderValue::from_static("Bearer realm=\"motus\""),
+            );
+        }
+        resp
+    }
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

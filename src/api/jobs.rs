@@ -1,0 +1,621 @@
+//! `/api/v1/jobs`: submit (202, `Idempotency-Key`), list, get, cancel, server-sent events,
+//! figure and named artifacts of a finished job.
+
+use std::convert::Infallible;
+use std::time::Duration;
+
+use axum::Json;
+use axum::extract::State;
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+use tokio::sync::broadcast::error::RecvError;
+use tokio_stream::wrappers::ReceiverStream;
+use utoipa::{IntoParams, ToSchema};
+
+use super::error::{Error, ErrorBody, Result};
+use super::extract::{ApiJson, Params, PathId, PathIdAnd};
+use super::{ApiContext, SSE_RECHECK};
+use crate::jobs::JobUpdate;
+use crate::models::Progress;
+use crate::store::audit::{Action, Touch};
+use crate::store::jobs::{Cancel, Inserted, Job, JobStatus, NewJob};
+use crate::store::tokens::Principal;
+
+/// Body of `POST /api/v1/jobs`.
+#[derive(Debug, Deserialize, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[schema(example = json!({"kind": "posture", "assessment_id": 3,
+    "overrides": {"orthoses": {"right": {"type": "rigid_afo", "angle_deg": 5}}},
+    "options": {"starts": 4}}))]
+pub struct JobRequest {
+    /// The model to run (see `GET /api/v1/models`), e.g. `posture`.
+    pub kind: String,
+    /// A stored assessment (same organization) to use as the model input.
+    #[serde(default)]
+    pub assessment_id: Option<i64>,
+    /// The model input given directly (instead of `assessment_id`).
+    #[serde(default)]
+    #[schema(value_type = Option<Object>)]
+    pub input: Option<Value>,
+    /// Changes merged onto the input (JSON Merge Patch, RFC 7396: objects merge key by key,
+    /// other values replace, `null` removes a key), e.g. a different orthosis.
+    #[serde(default)]
+    #[schema(value_type = Option<Object>)]
+    pub overrides: Option<Value>,
+    /// Model options, e.g. `{"starts": 8}` for posture multistart.
+    #[serde(default)]
+    #[schema(value_type = Option<Object>)]
+    pub options: Option<Value>,
+    /// Patient to file the job under when `input` is given directly (with `assessment_id` the
+    /// assessment's patient is used).
+    #[serde(default)]
+    pub patient_id: Option<i64>,
+    /// Wall-clock limit in seconds, greater than 0 and at most the server's limit
+    /// (`MOTUS_JOB_TIME_LIMIT_S`, default 300), which is also the default.
+    #[serde(default)]
+    pub time_limit_s: Option<f64>,
+}
+
+/// A page of jobs (without results).
+#[derive(Serialize, ToSchema)]
+pub struct JobPage {
+    pub items: Vec<Job>,
+    pub total: i64,
+    pub limit: i64,
+    pub offset: i64,
+}
+
+/// Query of `GET /api/v1/jobs`.
+#[derive(IntoParams)]
+#[into_params(parameter_in = Query)]
+#[allow(dead_code)]
+pub struct ListJobsQuery {
+    /// Only jobs in this status (`queued`, `running`, `succeeded`, `failed`, `infeasible`, `cancelled`).
+    status: Option<JobStatus>,
+    /// Only jobs of this patient.
+    patient_id: Option<i64>,
+    /// Page size, 1 to 100 (default 50).
+    limit: Option<i64>,
+    /// Jobs to skip (default 0).
+    offset: Option<i64>,
+}
+
+/// RFC 7396 JSON Merge Patch of `patch` onto `target`.
+pub fn merge_patch(target: &mut Value, patch: &Value) {
+    if let Value::Object(p) = patch {
+        if !target.is_object() {
+            *target = Value::Object(Default::default());
+        }
+        let t = target.as_object_mut().expect("object");
+        for (k, v) in p {
+            if v.is_null() {
+                t.remove(k);
+            } else {
+                merge_patch(t.entry(k.clone()).or_insert(Value::Null), v);
+            }
+        }
+    } else {
+        *target = patch.clone();
+    }
+}
+
+fn job_touch(job: &Job) -> Option<Touch> {
+    job.patient_id.map(|p| Touch {
+        patient_id: p,
+        resource: "job",
+        resource_id: job.id,
+    })
+}
+
+async fn audit_job(ctx: &ApiContext, who: &Principal, action: Action, job: &Job) -> Result<()> {
+    if let Some(t) = job_touch(job) {
+        ctx.db.audit(who.org_id, who.token_id, action, &[t]).await?;
+    }
+    Ok(())
+}
+
+fn check_idempotency_key(headers: &HeaderMap) -> Result<Option<String>> {
+    let Some(v) = headers.get("idempotency-key") else {
+        return Ok(None);
+    };
+    let s = v.to_str().ok().map(str::trim).unwrap_or("");
+    if s.is_empty() || s.len() > 200 || !s.chars().all(|c| c.is_ascii_graphic()) {
+        return Err(Error::invalid(
+            "Idempotency-Key",
+            "must be 1 to 200 visible ASCII characters",
+        ));
+    }
+    Ok(Some(s.to_string()))
+}
+
+/// Submit a job. Answers 202 with the queued job. With an `Idempotency-Key` header, a retried
+/// submission (same key, same body) answers the same job instead of creating another; the same
+/// key with a different body is refused (422).
+#[utoipa::path(post, path = "/api/v1/jobs", tag = "jobs", request_body = JobRequest,
+    params(("Idempotency-Key" = Option<String>, Header, description = "Client key (1-200 visible ASCII) making retries safe")),
+    security(("bearer" = [])),
+    responses((status = 202, description = "Accepted (or the earlier job of this Idempotency-Key)", body = Job),
+        (status = 401, body = ErrorBody), (status = 404, description = "assessment or patient not found", body = ErrorBody),
+        (status = 422, body = ErrorBody)))]
+pub async fn submit_job(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    headers: HeaderMap,
+    ApiJson(req): ApiJson<JobRequest>,
+) -> Result<Response> {
+    let key = check_idempotency_key(&headers)?;
+    let registry = ctx.hub.registry();
+    let Some(model) = registry.get(&req.kind) else {
+        let kinds: Vec<&str> = registry.kinds().collect();
+        return Err(Error::invalid(
+            "kind",
+            format!(
+                "unknown model kind '{}'; available: {}",
+                req.kind,
+                kinds.join(", ")
+            ),
+        ));
+    };
+    let max_limit = ctx.config.job_time_limit_s;
+    let time_limit_s = match req.time_limit_s {
+        None => max_limit,
+        Some(t) if t.is_finite() && t > 0.0 && t <= max_limit => t,
+        Some(_) => {
+            return Err(Error::invalid(
+                "time_limit_s",
+                format!("must be greater than 0 and at most {max_limit} seconds"),
+            ));
+        }
+    };
+    for (name, v) in [
+        ("input", &req.input),
+        ("overrides", &req.overrides),
+        ("options", &req.options),
+    ] {
+        if let Some(v) = v
+            && !v.is_object()
+        {
+            return Err(Error::invalid(name, "must be a JSON object"));
+        }
+    }
+    let (mut input, patient_id, assessment_id) = match (req.assessment_id, &req.input) {
+        (Some(_), Some(_)) => {
+            return Err(Error::invalid(
+                "input",
+                "give either assessment_id or input, not both",
+            ));
+        }
+        (Some(aid), None) => {
+            if req.patient_id.is_some() {
+                return Err(Error::invalid(
+                    "patient_id",
+                    "is taken from the assessment; leave it out with assessment_id",
+                ));
+            }
+            let a = ctx
+                .db
+                .get_assessment(who.org_id, aid)
+                .await?
+                .ok_or(Error::NotFound("assessment"))?;
+            ctx.db
+                .audit(
+                    who.org_id,
+                    who.token_id,
+                    Action::Read,
+                    &[Touch {
+                        patient_id: a.patient_id,
+                        resource: "assessment",
+                        resource_id: a.id,
+                    }],
+                )
+                .await?;
+            (a.data, Some(a.patient_id), Some(a.id))
+        }
+        (None, input) => {
+            if let Some(pid) = req.patient_id {
+                ctx.db
+                    .get_patient(who.org_id, pid)
+                    .await?
+                    .ok_or(Error::NotFound("patient"))?;
+            }
+            (
+                input
+                    .clone()
+                    .unwrap_or_else(|| Value::Object(Default::default())),
+                req.patient_id,
+                None,
+            )
+        }
+    };
+    if let Some(o) = &req.overrides {
+        merge_patch(&mut input, o);
+    }
+    let options = req
+        .options
+        .clone()
+        .unwrap_or_else(|| Value::Object(Default::default()));
+    model.validate(&input, &options).map_err(|e| {
+        if e.field == "options" || e.field.starts_with("options.") {
+            Error::from(e)
+        } else {
+            Error::from(e.prefixed("input"))
+        }
+    })?;
+    let request_hash = hex::encode(Sha256::digest(serde_json::to_vec(&req).unwrap_or_default()));
+    let inserted = ctx
+        .db
+        .insert_job(&NewJob {
+            org_id: who.org_id,
+            kind: model.kind(),
+            patient_id,
+            assessment_id,
+            input: &input,
+            options: &options,
+            time_limit_s,
+            idempotency_key: key.as_deref(),
+            request_hash: &request_hash,
+            token_id: who.token_id,
+        })
+        .await?;
+    let (job, replayed) = match inserted {
+        Inserted::Created(job) => {
+            tracing::info!(job_id = job.id, kind = %job.kind, token_id = who.token_id, "job submitted");
+            ctx.hub.job_queued(job.id);
+            audit_job(&ctx, &who, Action::Create, &job).await?;
+            (job, false)
+        }
+        Inserted::Existing {
+            job,
+            same_request: true,
+        } => (job, true),
+        Inserted::Existing { .. } => {
+            return Err(Error::Invalid {
+                field: Some("Idempotency-Key".into()),
+                message: "this Idempotency-Key was used for a different request".into(),
+            });
+        }
+    };
+    let mut resp = (StatusCode::ACCEPTED, Json(&job)).into_response();
+    resp.headers_mut().insert(
+        header::LOCATION,
+        HeaderValue::from_str(&format!("/api/v1/jobs/{}", job.id)).expect("ascii"),
+    );
+    if replayed {
+        resp.headers_mut()
+            .insert("idempotent-replayed", HeaderValue::from_static("true"));
+    }
+    Ok(resp)
+}
+
+/// List jobs, newest first.
+#[utoipa::path(get, path = "/api/v1/jobs", tag = "jobs", params(ListJobsQuery), security(("bearer" = [])),
+    responses((status = 200, body = JobPage), (status = 401, body = ErrorBody), (status = 422, body = ErrorBody)))]
+pub async fn list_jobs(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    q: Params,
+) -> Result<Json<JobPage>> {
+    q.only(&["status", "patient_id", "limit", "offset"])?;
+    let (limit, offset) = q.page()?;
+    let status = match q.string("status", 20)? {
+        None => None,
+        Some(s) => Some(JobStatus::parse(s).ok_or_else(|| {
+            Error::invalid(
+                "status",
+                "must be one of queued, running, succeeded, failed, infeasible, cancelled",
+            )
+        })?),
+    };
+    let patient_id = q.int("patient_id", 1, i64::MAX)?;
+    let (items, total) = ctx
+        .db
+        .list_jobs(who.org_id, status, patient_id, limit, offset)
+        .await?;
+    let touches: Vec<Touch> = items.iter().filter_map(job_touch).collect();
+    ctx.db
+        .audit(who.org_id, who.token_id, Action::Read, &touches)
+        .await?;
+    Ok(Json(JobPage {
+        items,
+        total,
+        limit,
+        offset,
+    }))
+}
+
+/// Get a job: status, progress, result or reason, timeline.
+#[utoipa::path(get, path = "/api/v1/jobs/{id}", tag = "jobs", params(("id" = i64, Path, description = "Job id")),
+    security(("bearer" = [])),
+    responses((status = 200, body = Job), (status = 401, body = ErrorBody), (status = 404, body = ErrorBody)))]
+pub async fn get_job(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    PathId(id): PathId,
+) -> Result<Json<Job>> {
+    let job = ctx
+        .db
+        .get_job(who.org_id, id)
+        .await?
+        .ok_or(Error::NotFound("job"))?;
+    audit_job(&ctx, &who, Action::Read, &job).await?;
+    Ok(Json(job))
+}
+
+/// Cancel a job. A queued job is cancelled at once; a running one is asked to stop (it ends
+/// `cancelled` within moments; follow it with GET or `/events`). A finished job is unchanged
+/// (409, except an already cancelled one: 200).
+#[utoipa::path(delete, path = "/api/v1/jobs/{id}", tag = "jobs", params(("id" = i64, Path, description = "Job id")),
+    security(("bearer" = [])),
+    responses((status = 200, description = "Cancelled (queued or already cancelled)", body = Job),
+        (status = 202, description = "Cancellation requested of a running job", body = Job),
+        (status = 401, body = ErrorBody), (status = 404, body = ErrorBody),
+        (status = 409, description = "The job already finished", body = ErrorBody)))]
+pub async fn cancel_job(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    PathId(id): PathId,
+) -> Result<Response> {
+    let r = ctx.db.cancel_job(who.org_id, id).await?;
+    let (status, job) = match r {
+        Cancel::NotFound => return Err(Error::NotFound("job")),
+        Cancel::Cancelled(job) => {
+            ctx.hub.publish(JobUpdate::Status {
+                job_id: id,
+                status: JobStatus::Cancelled,
+            });
+            (StatusCode::OK, job)
+        }
+        Cancel::Requested(job) => {
+            ctx.hub.cancel_running(id);
+            (StatusCode::ACCEPTED, job)
+        }
+        Cancel::AlreadyFinished(job) if job.status == JobStatus::Cancelled => (StatusCode::OK, job),
+        Cancel::AlreadyFinished(job) => {
+            return Err(Error::Conflict {
+                code: "job_finished",
+                field: None,
+                message: format!(
+                    "job {} already finished with status {}",
+                    job.id,
+                    job.status.as_str()
+                ),
+            });
+        }
+    };
+    audit_job(&ctx, &who, Action::Update, &job).await?;
+    tracing::info!(job_id = id, token_id = who.token_id, "job cancel");
+    Ok((status, Json(job)).into_response())
+}
+
+/// Data of the SSE `status` event.
+#[derive(Serialize, ToSchema)]
+pub struct StatusEvent {
+    pub id: i64,
+    pub status: JobStatus,
+    pub attempts: i64,
+    pub progress: Option<Progress>,
+    pub reason: Option<String>,
+}
+
+impl From<&Job> for StatusEvent {
+    fn from(j: &Job) -> Self {
+        StatusEvent {
+            id: j.id,
+            status: j.status,
+            attempts: j.attempts,
+            progress: j.progress,
+            reason: j.reason.clone(),
+        }
+    }
+}
+
+fn sse_event(name: &str, data: &impl Serialize) -> Event {
+    Event::default()
+        .event(name)
+        .data(serde_json::to_string(data).unwrap_or_else(|_| "{}".into()))
+}
+
+/// Stream a job's progress as server-sent events: `status` (on connect and on every change;
+/// data: id, status, attempts, progress, reason) and `progress` (data: iteration, objective,
+/// infeasibility, elapsed_s). The stream ends after the `status` event of a terminal state.
+#[utoipa::path(get, path = "/api/v1/jobs/{id}/events", tag = "jobs", params(("id" = i64, Path, description = "Job id")),
+    security(("bearer" = [])),
+    responses((status = 200, description = "text/event-stream of `status` and `progress` events", content_type = "text/event-stream", body = String),
+        (status = 401, body = ErrorBody), (status = 404, body = ErrorBody)))]
+pub async fn job_events(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    PathId(id): PathId,
+) -> Result<Response> {
+    // Subscribe before reading the state so that no change between the two is missed.
+    let mut updates = ctx.hub.subscribe();
+    let job = ctx
+        .db
+        .get_job_summary(who.org_id, id)
+        .await?
+        .ok_or(Error::NotFound("job"))?;
+    audit_job(&ctx, &who, Action::Read, &job).await?;
+    let (tx, rx) = tokio::sync::mpsc::channel::<Result<Event, Infallible>>(64);
+    let db = ctx.db.clone();
+    let org = who.org_id;
+    tokio::spawn(async move {
+        let mut last = StatusEvent::from(&job);
+        if tx.send(Ok(sse_event("status", &last))).await.is_err() || last.status.is_terminal() {
+            return;
+        }
+        loop {
+            let recheck = match tokio::time::timeout(SSE_RECHECK, updates.recv()).await {
+                Ok(Ok(JobUpdate::Progress { job_id, progress })) if job_id == id => {
+                    if tx.send(Ok(sse_event("progress", &progress))).await.is_err() {
+                        return;
+                    }
+                    false
+                }
+                Ok(Ok(u)) => u.job_id() == id,
+                Ok(Err(RecvError::Lagged(_))) => true,
+                Ok(Err(RecvError::Closed)) => return,
+                Err(_) => true, // quiet for a while: re-read in case of a missed update
+            };
+            if recheck {
+                let Ok(Some(j)) = db.get_job_summary(org, id).await else {
+                    return;
+                };
+                if j.status != last.status || j.attempts != last.attempts {
+                    last = StatusEvent::from(&j);
+                    if tx.send(Ok(sse_event("status", &last))).await.is_err() {
+                        return;
+                    }
+                }
+                if last.status.is_terminal() {
+                    return;
+                }
+            }
+        }
+    });
+    Ok(Sse::new(ReceiverStream::new(rx))
+        .keep_alive(KeepAlive::new().interval(Duration::from_secs(15)))
+        .into_response())
+}
+
+async fn finished_job(ctx: &ApiContext, who: &Principal, id: i64) -> Result<(Job, Value)> {
+    let job = ctx
+        .db
+        .get_job(who.org_id, id)
+        .await?
+        .ok_or(Error::NotFound("job"))?;
+    audit_job(ctx, who, Action::Read, &job).await?;
+    match (&job.status, &job.result) {
+        (JobStatus::Succeeded | JobStatus::Infeasible, Some(r)) => {
+            let r = r.clone();
+            Ok((job, r))
+        }
+        _ => Err(Error::Conflict {
+            code: "no_result",
+            field: None,
+            message: format!("job {id} has no result (status {})", job.status.as_str()),
+        }),
+    }
+}
+
+/// The figure of a finished job (SVG).
+#[utoipa::path(get, path = "/api/v1/jobs/{id}/figure.svg", tag = "jobs", params(("id" = i64, Path, description = "Job id")),
+    security(("bearer" = [])),
+    responses((status = 200, description = "SVG figure", content_type = "image/svg+xml", body = String),
+        (status = 401, body = ErrorBody), (status = 404, description = "No such job, or its model draws no figure", body = ErrorBody),
+        (status = 409, description = "The job has no result yet", body = ErrorBody)))]
+pub async fn job_figure(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    PathId(id): PathId,
+) -> Result<Response> {
+    let (job, result) = finished_job(&ctx, &who, id).await?;
+    let model = ctx
+        .hub
+        .registry()
+        .get(&job.kind)
+        .ok_or(Error::NotFound("model"))?;
+    let svg = tokio::task::spawn_blocking(move || model.figure_svg(&result))
+        .await
+        .map_err(|_| Error::Internal("figure drawing crashed".into()))?
+        .ok_or(Error::NotFound("figure"))?;
+    Ok(([(header::CONTENT_TYPE, "image/svg+xml")], svg).into_response())
+}
+
+/// A named artifact of a finished job, e.g. `posture.mot` (the model lists its artifacts in
+/// `GET /api/v1/models`).
+#[utoipa::path(get, path = "/api/v1/jobs/{id}/{artifact}", tag = "jobs",
+    params(("id" = i64, Path, description = "Job id"), ("artifact" = String, Path, description = "Artifact file name, e.g. posture.mot")),
+    security(("bearer" = [])),
+    responses((status = 200, description = "The file", content_type = "application/octet-stream", body = String),
+        (status = 401, body = ErrorBody), (status = 404, body = ErrorBody), (status = 409, body = ErrorBody)))]
+pub async fn job_artifact(
+    State(ctx): State<ApiContext>,
+    who: Principal,
+    PathIdAnd(id, name): PathIdAnd,
+) -> Result<Response> {
+    let (job, result) = finished_job(&ctx, &who, id).await?;
+    let model = ctx
+        .hub
+        .registry()
+        .get(&job.kind)
+        .ok_or(Error::NotFound("model"))?;
+    let spec = *model
+        .artifacts()
+        .iter()
+        .find(|a| a.name == name)
+        .ok_or(Error::NotFound("artifact"))?;
+    let body = tokio::task::spawn_blocking(move || model.artifact(spec.name, &result))
+        .await
+        .map_err(|_| Error::Internal("artifact writer crashed".into()))?
+        .ok_or(Error::NotFound("artifact"))?;
+    Ok((
+        [
+            (header::CONTENT_TYPE, spec.content_type.to_string()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("attachment; filename=\"job-{id}-{}\"", spec.name),
+            ),
+        ],
+        body,
+    )
+        .into_response())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::merge_patch;
+    use serde_json::json;
+
+    #[test]
+    fn merge_patch_follows_rfc7396_examples() {
+        // RFC 7396, appendix A (a selection).
+        let cases = [
+            (json!({"a": "b"}), json!({"a": "c"}), json!({"a": "c"})),
+            (
+                json!({"a": "b"}),
+                json!({"b": "c"}),
+                json!({"a": "b", "b": "c"}),
+            ),
+            (json!({"a": "b"}), json!({"a": null}), json!({})),
+            (
+                json!({"a": "b", "b": "c"}),
+                json!({"a": null}),
+                json!({"b": "c"}),
+            ),
+            (json!({"a": ["b"]}), json!({"a": "c"}), json!({"a": "c"})),
+            (
+                json!({"a": {"b": "c"}}),
+                json!({"a": {"b": "d", "c": null}}),
+                json!({"a": {"b": "d"}}),
+            ),
+            (
+                json!({"a": [{"b": "c"}]}),
+                json!({"a": [1]}),
+                json!({"a": [1]}),
+            ),
+            (
+                json!({"e": null}),
+                json!({"a": 1}),
+                json!({"e": null, "a": 1}),
+            ),
+            (
+                json!([1, 2]),
+                json!({"a": "b", "c": null}),
+                json!({"a": "b"}),
+            ),
+            (
+                json!({}),
+                json!({"a": {"bb": {"ccc": null}}}),
+                json!({"a": {"bb": {}}}),
+            ),
+        ];
+        for (mut target, patch, want) in cases {
+            merge_patch(&mut target, &patch);
+            assert_eq!(target, want, "patch {patch}");
+        }
+    }
+}

@@ -1,0 +1,265 @@
+//! Job workers: claim queued jobs from the store, run their model on a blocking thread, persist
+//! progress and the outcome, and publish updates for SSE clients.
+//!
+//! The numerics never run on the async runtime: each job's `Model::run` executes inside
+//! `tokio::task::spawn_blocking`, while its async worker task persists progress twice a second,
+//! forwards cancel requests into the job's [`JobControl`] and waits for the outcome.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use serde_json::Value;
+use tokio::sync::{Notify, broadcast};
+
+use crate::models::{JobControl, Outcome, Progress, Registry, RunError, StopReason};
+use crate::store::Db;
+use crate::store::jobs::{Claimed, JobStatus};
+
+/// How often a running job's progress is persisted and its cancel flag refreshed from the store.
+const PROGRESS_PERIOD: Duration = Duration::from_millis(500);
+/// How long past its time limit a solve may take to notice the stop signal before the worker
+/// gives up on it (marks the job failed and frees its slot).
+const STOP_GRACE: Duration = Duration::from_secs(10);
+
+/// A change of a job, broadcast to SSE streams.
+#[derive(Debug, Clone)]
+pub enum JobUpdate {
+    Progress { job_id: i64, progress: Progress },
+    Status { job_id: i64, status: JobStatus },
+}
+
+impl JobUpdate {
+    pub fn job_id(&self) -> i64 {
+        match self {
+            JobUpdate::Progress { job_id, .. } | JobUpdate::Status { job_id, .. } => *job_id,
+        }
+    }
+}
+
+/// The shared job machinery of one server process.
+pub struct JobHub {
+    db: Db,
+    registry: Registry,
+    wake: Notify,
+    running: Mutex<HashMap<i64, Arc<AtomicBool>>>,
+    updates: broadcast::Sender<JobUpdate>,
+}
+
+impl JobHub {
+    pub fn new(db: Db, registry: Registry) -> Arc<Self> {
+        let (updates, _) = broadcast::channel(1024);
+        Arc::new(Self {
+            db,
+            registry,
+            wake: Notify::new(),
+            running: Mutex::new(HashMap::new()),
+            updates,
+        })
+    }
+
+    pub fn registry(&self) -> &Registry {
+        &self.registry
+    }
+
+    /// Starts `n` worker tasks.
+    pub fn start_workers(self: &Arc<Self>, n: usize) {
+        for worker in 0..n {
+            let hub = self.clone();
+            tokio::spawn(async move { hub.worker_loop(worker).await });
+        }
+    }
+
+    /// Wakes a worker: a job was queued.
+    pub fn job_queued(&self, job_id: i64) {
+        self.publish(JobUpdate::Status {
+            job_id,
+            status: JobStatus::Queued,
+        });
+        self.wake.notify_one();
+    }
+
+    /// Asks the running solve of `job_id` (if it runs in this process) to stop.
+    pub fn cancel_running(&self, job_id: i64) {
+        if let Some(flag) = self.running.lock().expect("running map").get(&job_id) {
+            flag.store(true, Ordering::SeqCst);
+        }
+    }
+
+    pub fn subscribe(&self) -> broadcast::Receiver<JobUpdate> {
+        self.updates.subscribe()
+    }
+
+    pub fn publish(&self, u: JobUpdate) {
+        // No subscribers is fine.
+        let _ = self.updates.send(u);
+    }
+
+    async fn worker_loop(self: Arc<Self>, worker: usize) {
+        loop {
+            match self.db.claim_next().await {
+                Ok(Some(job)) => {
+                    tracing::info!(job_id = job.id, kind = %job.kind, attempt = job.attempts, worker, "job claimed");
+                    self.run_claimed(job).await;
+                }
+                Ok(None) => {
+                    // Woken by a submission, or poll once a second (jobs queued by another
+                    // process sharing the database, or a lost wake-up).
+                    let _ =
+                        tokio::time::timeout(Duration::from_secs(1), self.wake.notified()).await;
+                }
+                Err(e) => {
+                    tracing::error!(worker, error = %e, "claiming a job failed");
+                    tokio::time::sleep(Duration::from_secs(1)).await;
+                }
+            }
+        }
+    }
+
+    async fn run_claimed(&self, job: Claimed) {
+        let id = job.id;
+        let attempt = job.attempts;
+        self.publish(JobUpdate::Status {
+            job_id: id,
+            status: JobStatus::Running,
+        });
+        let (status, result, reason, progress) = self.execute(&job).await;
+        match self
+            .db
+            .finish_job(
+                id,
+                attempt,
+                status,
+                result.as_ref(),
+                reason.as_deref(),
+                progress.as_ref(),
+            )
+            .await
+        {
+            Ok(true) => {
+                tracing::info!(
+                    job_id = id,
+                    attempt,
+                    status = status.as_str(),
+                    "job finished"
+                );
+            }
+            Ok(false) => {
+                tracing::warn!(
+                    job_id = id,
+                    attempt,
+                    "job was no longer this attempt's; outcome dropped"
+                );
+            }
+            Err(e) => tracing::error!(job_id = id, error = %e, "storing the job outcome failed"),
+        }
+        self.running.lock().expect("running map").remove(&id);
+        self.publish(JobUpdate::Status { job_id: id, status });
+    }
+
+    /// Runs the model of a claimed job and maps its ending to a terminal status.
+    async fn execute(
+        &self,
+        job: &Claimed,
+    ) -> (JobStatus, Option<Value>, Option<String>, Option<Progress>) {
+        let failed = |msg: String| (JobStatus::Failed, None, Some(msg), None);
+        let Some(model) = self.registry.get(&job.kind) else {
+            return failed(format!(
+                "model kind '{}' is not available on this server",
+                job.kind
+            ));
+        };
+        let (input, options) = match (
+            serde_json::from_str::<Value>(&job.input),
+            serde_json::from_str::<Value>(&job.options),
+        ) {
+            (Ok(i), Ok(o)) => (i, o),
+            _ => return failed("stored job input is not valid JSON".into()),
+        };
+        let time_limit = Duration::from_secs_f64(job.time_limit_s.max(0.0));
+        let flag = Arc::new(AtomicBool::new(false));
+        self.running
+            .lock()
+            .expect("running map")
+            .insert(job.id, flag.clone());
+        // A cancel requested while the job was still queued or between claim and now.
+        if self.db.cancel_requested(job.id).await.unwrap_or(false) {
+            flag.store(true, Ordering::SeqCst);
+        }
+        let ctl = JobControl::with_flag(flag.clone(), time_limit);
+        let solve_ctl = ctl.clone();
+        let mut handle =
+            tokio::task::spawn_blocking(move || model.run(&input, &options, &solve_ctl));
+
+        let mut tick = tokio::time::interval(PROGRESS_PERIOD);
+        let mut last_saved: Option<Progress> = None;
+        let joined = loop {
+            tokio::select! {
+                r = &mut handle => break Some(r),
+                _ = tick.tick() => {
+                    let latest = ctl.latest();
+                    if let Some(p) = latest.filter(|p| Some(*p) != last_saved) {
+                        match self.db.save_progress(job.id, job.attempts, &p).await {
+                            Ok(cancel) => if cancel { flag.store(true, Ordering::SeqCst) },
+                            Err(e) => tracing::warn!(job_id = job.id, error = %e, "saving progress failed"),
+                        }
+                        last_saved = Some(p);
+                        self.publish(JobUpdate::Progress { job_id: job.id, progress: p });
+                    } else if self.db.cancel_requested(job.id).await.unwrap_or(false) {
+                        flag.store(true, Ordering::SeqCst);
+                    }
+                    if ctl.elapsed() > time_limit + STOP_GRACE {
+                        // The solve ignores its stop signal; abandon the thread.
+                        flag.store(true, Ordering::SeqCst);
+                        break None;
+                    }
+                }
+            }
+        };
+        let progress = ctl.latest();
+        let limit_msg = || format!("time limit of {} s exceeded", job.time_limit_s);
+        match joined {
+            None => (
+                JobStatus::Failed,
+                None,
+                Some(format!("{}; the solve did not stop", limit_msg())),
+                progress,
+            ),
+            Some(Err(join_err)) => {
+                tracing::error!(
+                    job_id = job.id,
+                    panicked = join_err.is_panic(),
+                    "solve crashed"
+                );
+                (
+                    JobStatus::Failed,
+                    None,
+                    Some(format!(
+                        "internal solver error (see server log for job {})",
+                        job.id
+                    )),
+                    progress,
+                )
+            }
+            Some(Ok(Ok(Outcome::Succeeded { result }))) => {
+                (JobStatus::Succeeded, Some(result), None, progress)
+            }
+            Some(Ok(Ok(Outcome::Infeasible { result, reason }))) => {
+                (JobStatus::Infeasible, Some(result), Some(reason), progress)
+            }
+            Some(Ok(Err(RunError::Stopped(StopReason::Cancelled)))) => (
+                JobStatus::Cancelled,
+                None,
+                Some("cancelled while running".into()),
+                progress,
+            ),
+            Some(Ok(Err(RunError::Stopped(StopReason::TimeLimit)))) => {
+                (JobStatus::Failed, None, Some(limit_msg()), progress)
+            }
+            Some(Ok(Err(RunError::Failed(reason)))) => {
+                (JobStatus::Failed, None, Some(reason), progress)
+            }
+        }
+    }
+}

@@ -1,0 +1,118 @@
+//! `motus serve`: open the store, bootstrap the first admin token, recover jobs, start workers
+//! and the HTTP server.
+
+use std::io::Write;
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Duration;
+
+use crate::api::{ApiContext, app};
+use crate::config::Config;
+use crate::jobs::JobHub;
+use crate::store::Db;
+use crate::store::tokens::Role;
+
+/// Start-up errors are reported as a message and a non-zero exit.
+pub type Result<T> = std::result::Result<T, String>;
+
+/// Opens the data dir and database (migrated).
+pub async fn open_store(cfg: &Config) -> Result<Db> {
+    std::fs::create_dir_all(&cfg.data_dir)
+        .map_err(|e| format!("cannot create data dir {}: {e}", cfg.data_dir.display()))?;
+    Db::open(&cfg.database_url())
+        .await
+        .map_err(|e| format!("cannot open database: {e}"))
+}
+
+/// On a first start (no token at all) creates organization `default` with an admin token,
+/// prints it once and writes it to `<data dir>/admin-token` (mode 0600).
+async fn bootstrap_admin(db: &Db, data_dir: &Path) -> Result<()> {
+    if db.token_count().await.map_err(|e| e.to_string())? > 0 {
+        return Ok(());
+    }
+    let token = db
+        .create_token("default", Role::Admin, Some("bootstrap"))
+        .await
+        .map_err(|e| e.to_string())?;
+    let path = data_dir.join("admin-token");
+    let mut f = std::fs::OpenOptions::new();
+    f.write(true).create(true).truncate(true);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::mode(&mut f, 0o600);
+    let mut file = f
+        .open(&path)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    writeln!(file, "{token}").map_err(|e| e.to_string())?;
+    eprintln!(
+        "First start: created organization 'default' with an admin token (shown once, also in {}):\n\n    {token}\n",
+        path.display()
+    );
+    Ok(())
+}
+
+pub async fn serve(cfg: Config) -> Result<()> {
+    let db = open_store(&cfg).await?;
+    bootstrap_admin(&db, &cfg.data_dir).await?;
+    let requeued = db.requeue_running().await.map_err(|e| e.to_string())?;
+    if requeued > 0 {
+        tracing::warn!(
+            requeued,
+            "re-queued jobs left running by a previous process"
+        );
+    }
+    let registry = cfg.registry();
+    let kinds: Vec<&str> = registry.kinds().collect();
+    let hub = JobHub::new(db.clone(), registry.clone());
+    let workers = cfg.worker_count();
+    hub.start_workers(workers);
+    let listener = tokio::net::TcpListener::bind(&cfg.bind)
+        .await
+        .map_err(|e| format!("cannot listen on {}: {e}", cfg.bind))?;
+    let shutdown = shutdown_signal();
+    let addr = listener.local_addr().map_err(|e| e.to_string())?;
+    tracing::info!(%addr, workers, models = ?kinds, "motus started");
+    eprintln!("motus listening on http://{addr}");
+    let ctx = ApiContext {
+        db,
+        hub,
+        config: Arc::new(cfg),
+    };
+    let (stop_tx, mut stop_rx) = tokio::sync::watch::channel(false);
+    let server = axum::serve(listener, app(ctx)).with_graceful_shutdown(async move {
+        let _ = stop_rx.wait_for(|s| *s).await;
+    });
+    tokio::select! {
+        r = server => r.map_err(|e| e.to_string())?,
+        () = async {
+            shutdown.await;
+            tracing::info!("shutting down; running jobs resume at the next start");
+            let _ = stop_tx.send(true);
+            // Open event streams would hold a graceful shutdown forever: give them 3 s.
+            tokio::time::sleep(Duration::from_secs(3)).await;
+        } => {}
+    }
+    Ok(())
+}
+
+/// Registers SIGINT and SIGTERM handlers now (before the server announces itself, so that no
+/// signal is missed) and returns a future that resolves on the first of them.
+fn shutdown_signal() -> impl std::future::Future<Output = ()> {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        let int = signal(SignalKind::interrupt());
+        let term = signal(SignalKind::terminate());
+        async move {
+            match (int, term) {
+                (Ok(mut i), Ok(mut t)) => {
+                    tokio::select! { _ = i.recv() => {}, _ = t.recv() => {} }
+                }
+                _ => std::future::pending::<()>().await,
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    async {
+        let _ = tokio::signal::ctrl_c().await;
+    }
+}

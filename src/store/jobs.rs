@@ -1,0 +1,492 @@
+//! The durable job queue.
+//!
+//! A job row goes `queued -> running -> succeeded | failed | infeasible | cancelled` (or
+//! `queued -> cancelled`). Workers claim with one `UPDATE ... RETURNING` (atomic: SQLite has a
+//! single writer), which also increments `attempts`; the attempt number is the claim's fence:
+//! a worker can finish a job only while the row is still `running` with *its* attempt, so a
+//! stale worker can never finish a job twice. On start, `running` rows (left by a crash) go back
+//! to `queued`. Every transition is appended to `job_events`.
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use utoipa::ToSchema;
+
+use super::{Db, Result, is_unique_violation};
+use crate::models::Progress;
+
+/// Job status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum JobStatus {
+    Queued,
+    Running,
+    Succeeded,
+    Failed,
+    Infeasible,
+    Cancelled,
+}
+
+impl JobStatus {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JobStatus::Queued => "queued",
+            JobStatus::Running => "running",
+            JobStatus::Succeeded => "succeeded",
+            JobStatus::Failed => "failed",
+            JobStatus::Infeasible => "infeasible",
+            JobStatus::Cancelled => "cancelled",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "queued" => JobStatus::Queued,
+            "running" => JobStatus::Running,
+            "succeeded" => JobStatus::Succeeded,
+            "failed" => JobStatus::Failed,
+            "infeasible" => JobStatus::Infeasible,
+            "cancelled" => JobStatus::Cancelled,
+            _ => return None,
+        })
+    }
+
+    pub fn is_terminal(self) -> bool {
+        !matches!(self, JobStatus::Queued | JobStatus::Running)
+    }
+}
+
+/// One entry of a job's timeline.
+#[derive(Debug, Clone, Serialize, sqlx::FromRow, ToSchema)]
+pub struct JobEvent {
+    /// `submitted`, `claimed`, `requeued`, `cancel_requested` or the terminal status.
+    pub event: String,
+    /// The attempt (claim number) the event belongs to.
+    pub attempt: i64,
+    pub at: String,
+}
+
+/// A job as the API shows it.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+#[schema(example = json!({
+    "id": 42, "kind": "posture", "status": "running", "patient_id": 1, "assessment_id": 3,
+    "input": {"anthropometry": {"mass_kg": 70.0, "height_m": 1.75}},
+    "options": {"starts": 4}, "time_limit_s": 300.0, "attempts": 1, "cancel_requested": false,
+    "progress": {"iteration": 12, "objective": 0.0132, "infeasibility": 1e-7, "elapsed_s": 0.41},
+    "result": null, "reason": null, "created_at": "2026-01-05T10:00:00.000Z",
+    "started_at": "2026-01-05T10:00:00.010Z", "finished_at": null, "history": [
+        {"event": "submitted", "attempt": 0, "at": "2026-01-05T10:00:00.000Z"},
+        {"event": "claimed", "attempt": 1, "at": "2026-01-05T10:00:00.010Z"}]
+}))]
+pub struct Job {
+    pub id: i64,
+    pub kind: String,
+    pub status: JobStatus,
+    pub patient_id: Option<i64>,
+    pub assessment_id: Option<i64>,
+    /// The model input as run (stored assessment with the overrides merged in).
+    #[schema(value_type = Object)]
+    pub input: Value,
+    #[schema(value_type = Object)]
+    pub options: Value,
+    pub time_limit_s: f64,
+    /// How many times a worker claimed the job (more than 1 after a restart re-queued it).
+    pub attempts: i64,
+    pub cancel_requested: bool,
+    pub progress: Option<Progress>,
+    /// The model's result (succeeded or infeasible jobs); omitted in lists.
+    #[schema(value_type = Option<Object>)]
+    pub result: Option<Value>,
+    /// Why the job failed, was infeasible or was cancelled.
+    pub reason: Option<String>,
+    pub created_at: String,
+    pub started_at: Option<String>,
+    pub finished_at: Option<String>,
+    /// The job's timeline; omitted in lists.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub history: Option<Vec<JobEvent>>,
+}
+
+#[derive(sqlx::FromRow)]
+struct Row {
+    id: i64,
+    kind: String,
+    status: String,
+    patient_id: Option<i64>,
+    assessment_id: Option<i64>,
+    input: String,
+    options: String,
+    time_limit_s: f64,
+    attempts: i64,
+    cancel_requested: bool,
+    progress: Option<String>,
+    result: Option<String>,
+    error: Option<String>,
+    created_at: String,
+    started_at: Option<String>,
+    finished_at: Option<String>,
+}
+
+const JOB_COLS: &str = "id, kind, status, patient_id, assessment_id, input, options, time_limit_s, \
+    attempts, cancel_requested, progress, result, error, created_at, started_at, finished_at";
+
+impl Row {
+    fn into_job(self, with_result: bool) -> Result<Job> {
+        Ok(Job {
+            id: self.id,
+            kind: self.kind,
+            status: JobStatus::parse(&self.status).unwrap_or(JobStatus::Failed),
+            patient_id: self.patient_id,
+            assessment_id: self.assessment_id,
+            input: serde_json::from_str(&self.input)?,
+            options: serde_json::from_str(&self.options)?,
+            time_limit_s: self.time_limit_s,
+            attempts: self.attempts,
+            cancel_requested: self.cancel_requested,
+            progress: self
+                .progress
+                .as_deref()
+                .map(serde_json::from_str)
+                .transpose()?,
+            result: match (with_result, self.result) {
+                (true, Some(r)) => Some(serde_json::from_str(&r)?),
+                _ => None,
+            },
+            reason: self.error,
+            created_at: self.created_at,
+            started_at: self.started_at,
+            finished_at: self.finished_at,
+            history: None,
+        })
+    }
+}
+
+/// A new job to insert.
+pub struct NewJob<'a> {
+    pub org_id: i64,
+    pub kind: &'a str,
+    pub patient_id: Option<i64>,
+    pub assessment_id: Option<i64>,
+    pub input: &'a Value,
+    pub options: &'a Value,
+    pub time_limit_s: f64,
+    pub idempotency_key: Option<&'a str>,
+    pub request_hash: &'a str,
+    pub token_id: i64,
+}
+
+/// Result of an insert with an idempotency key.
+pub enum Inserted {
+    Created(Job),
+    /// A job with this key exists; `same_request` says whether its request matched.
+    Existing {
+        job: Job,
+        same_request: bool,
+    },
+}
+
+/// What a worker needs to run a claimed job.
+#[derive(Debug, Clone, sqlx::FromRow)]
+pub struct Claimed {
+    pub id: i64,
+    pub kind: String,
+    pub input: String,
+    pub options: String,
+    pub time_limit_s: f64,
+    pub attempts: i64,
+}
+
+/// Outcome of a cancel request.
+pub enum Cancel {
+    NotFound,
+    /// The queued job is now cancelled.
+    Cancelled(Job),
+    /// The job is running; the worker has been asked to stop.
+    Requested(Job),
+    /// The job had already finished.
+    AlreadyFinished(Job),
+}
+
+const NOW: &str = "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')";
+
+impl Db {
+    pub async fn insert_job(&self, j: &NewJob<'_>) -> Result<Inserted> {
+        let mut tx = self.pool.begin().await?;
+        let res = sqlx::query_scalar::<_, i64>(
+            "INSERT INTO jobs (org_id, kind, status, patient_id, assessment_id, input, options,
+                               time_limit_s, idempotency_key, request_hash, created_by)
+             VALUES (?, ?, 'queued', ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id",
+        )
+        .bind(j.org_id)
+        .bind(j.kind)
+        .bind(j.patient_id)
+        .bind(j.assessment_id)
+        .bind(serde_json::to_string(j.input)?)
+        .bind(serde_json::to_string(j.options)?)
+        .bind(j.time_limit_s)
+        .bind(j.idempotency_key)
+        .bind(j.request_hash)
+        .bind(j.token_id)
+        .fetch_one(&mut *tx)
+        .await;
+        let id = match res {
+            Ok(id) => id,
+            Err(e) if is_unique_violation(&e) && j.idempotency_key.is_some() => {
+                drop(tx);
+                let (id, hash): (i64, Option<String>) = sqlx::query_as(
+                    "SELECT id, request_hash FROM jobs WHERE org_id = ? AND idempotency_key = ?",
+                )
+                .bind(j.org_id)
+                .bind(j.idempotency_key)
+                .fetch_one(&self.pool)
+                .await?;
+                let job = self
+                    .get_job(j.org_id, id)
+                    .await?
+                    .ok_or(sqlx::Error::RowNotFound)?;
+                return Ok(Inserted::Existing {
+                    job,
+                    same_request: hash.as_deref() == Some(j.request_hash),
+                });
+            }
+            Err(e) => return Err(e.into()),
+        };
+        sqlx::query("INSERT INTO job_events (job_id, event, attempt) VALUES (?, 'submitted', 0)")
+            .bind(id)
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        let job = self
+            .get_job(j.org_id, id)
+            .await?
+            .ok_or(sqlx::Error::RowNotFound)?;
+        Ok(Inserted::Created(job))
+    }
+
+    /// A job with its result and timeline.
+    pub async fn get_job(&self, org_id: i64, id: i64) -> Result<Option<Job>> {
+        let row: Option<Row> = sqlx::query_as(sqlx::AssertSqlSafe(format!(
+            "SELECT {JOB_COLS} FROM jobs WHERE org_id = ? AND id = ?"
+        )))
+        .bind(org_id)
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?;
+        let Some(row) = row else { return Ok(None) };
+        let mut job = row.into_job(true)?;
+        job.history = Some(
+            sqlx::query_as(
+                "SELECT event, attempt, at FROM job_events WHERE job_id = ? ORDER BY id",
+            )
+            .bind(id)
+            .fetch_all(&self.pool)
+            .await?,
+        );
+        Ok(Some(job))
+    }
+
+    /// A job without result and timeline (cheap; used by the SSE stream).
+    pub async fn get_job_summary(&self, org_id: i64, id: i64) -> Result<Option<Job>> {
+        let row: Option<Row> = sqlx::query_as(sqlx::AssertSqlSafe(format!(
+            "SELECT {JOB_COLS} FROM jobs WHERE org_id = ? AND id = ?"
+        )))
+        .bind(org_id)
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?;
+        row.map(|r| r.into_job(false)).transpose()
+    }
+
+    pub async fn list_jobs(
+        &self,
+        org_id: i64,
+        status: Option<JobStatus>,
+        patient_id: Option<i64>,
+        limit: i64,
+        offset: i64,
+    ) -> Result<(Vec<Job>, i64)> {
+        let status = status.map(JobStatus::as_str);
+        let rows: Vec<Row> = sqlx::query_as(sqlx::AssertSqlSafe(format!(
+            "SELECT {JOB_COLS} FROM jobs
+             WHERE org_id = ?1 AND (?2 IS NULL OR status = ?2) AND (?3 IS NULL OR patient_id = ?3)
+             ORDER BY id DESC LIMIT ?4 OFFSET ?5"
+        )))
+        .bind(org_id)
+        .bind(status)
+        .bind(patient_id)
+        .bind(limit)
+        .bind(offset)
+        .fetch_all(&self.pool)
+        .await?;
+        let total = sqlx::query_scalar(
+            "SELECT COUNT(*) FROM jobs
+             WHERE org_id = ?1 AND (?2 IS NULL OR status = ?2) AND (?3 IS NULL OR patient_id = ?3)",
+        )
+        .bind(org_id)
+        .bind(status)
+        .bind(patient_id)
+        .fetch_one(&self.pool)
+        .await?;
+        let jobs = rows
+            .into_iter()
+            .map(|r| r.into_job(false))
+            .collect::<Result<_>>()?;
+        Ok((jobs, total))
+    }
+
+    /// Atomically claims the oldest queued job.
+    pub async fn claim_next(&self) -> Result<Option<Claimed>> {
+        let mut tx = self.pool.begin().await?;
+        let claimed: Option<Claimed> = sqlx::query_as(sqlx::AssertSqlSafe(format!(
+            "UPDATE jobs SET status = 'running', attempts = attempts + 1, started_at = {NOW},
+                    progress = NULL
+             WHERE id = (SELECT id FROM jobs WHERE status = 'queued' ORDER BY id LIMIT 1)
+               AND status = 'queued'
+             RETURNING id, kind, input, options, time_limit_s, attempts"
+        )))
+        .fetch_optional(&mut *tx)
+        .await?;
+        if let Some(c) = &claimed {
+            sqlx::query("INSERT INTO job_events (job_id, event, attempt) VALUES (?, 'claimed', ?)")
+                .bind(c.id)
+                .bind(c.attempts)
+                .execute(&mut *tx)
+                .await?;
+        }
+        tx.commit().await?;
+        Ok(claimed)
+    }
+
+    /// Stores the latest progress of a running attempt; returns whether a cancel was requested.
+    pub async fn save_progress(&self, id: i64, attempt: i64, p: &Progress) -> Result<bool> {
+        let r: Option<bool> = sqlx::query_scalar(
+            "UPDATE jobs SET progress = ? WHERE id = ? AND attempts = ? AND status = 'running'
+             RETURNING cancel_requested",
+        )
+        .bind(serde_json::to_string(p)?)
+        .bind(id)
+        .bind(attempt)
+        .fetch_optional(&self.pool)
+        .await?;
+        Ok(r.unwrap_or(false))
+    }
+
+    /// Whether a cancel was requested for the job.
+    pub async fn cancel_requested(&self, id: i64) -> Result<bool> {
+        let r: Option<bool> = sqlx::query_scalar("SELECT cancel_requested FROM jobs WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await?;
+        Ok(r.unwrap_or(false))
+    }
+
+    /// Moves a running attempt to its terminal state. Returns false (and changes nothing) if the
+    /// row is no longer this attempt's (already finished, or re-queued by a restart).
+    pub async fn finish_job(
+        &self,
+        id: i64,
+        attempt: i64,
+        status: JobStatus,
+        result: Option<&Value>,
+        reason: Option<&str>,
+        progress: Option<&Progress>,
+    ) -> Result<bool> {
+        debug_assert!(status.is_terminal());
+        let mut tx = self.pool.begin().await?;
+        let r = sqlx::query(sqlx::AssertSqlSafe(format!(
+            "UPDATE jobs SET status = ?, result = ?, error = ?, finished_at = {NOW},
+                    progress = COALESCE(?, progress)
+             WHERE id = ? AND attempts = ? AND status = 'running'"
+        )))
+        .bind(status.as_str())
+        .bind(result.map(serde_json::to_string).transpose()?)
+        .bind(reason)
+        .bind(progress.map(serde_json::to_string).transpose()?)
+        .bind(id)
+        .bind(attempt)
+        .execute(&mut *tx)
+        .await?;
+        if r.rows_affected() == 0 {
+            return Ok(false);
+        }
+        sqlx::query("INSERT INTO job_events (job_id, event, attempt) VALUES (?, ?, ?)")
+            .bind(id)
+            .bind(status.as_str())
+            .bind(attempt)
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(true)
+    }
+
+    pub async fn cancel_job(&self, org_id: i64, id: i64) -> Result<Cancel> {
+        // BEGIN IMMEDIATE takes the write lock first, so the read-then-write below cannot be
+        // interleaved with a worker finishing the job.
+        let mut tx = self.pool.begin_with("BEGIN IMMEDIATE").await?;
+        let row: Option<(String, i64, bool)> = sqlx::query_as(
+            "SELECT status, attempts, cancel_requested FROM jobs WHERE org_id = ? AND id = ?",
+        )
+        .bind(org_id)
+        .bind(id)
+        .fetch_optional(&mut *tx)
+        .await?;
+        let Some((status, attempts, requested)) = row else {
+            return Ok(Cancel::NotFound);
+        };
+        let status = JobStatus::parse(&status).unwrap_or(JobStatus::Failed);
+        let event = match status {
+            JobStatus::Queued => {
+                sqlx::query(sqlx::AssertSqlSafe(format!(
+                    "UPDATE jobs SET status = 'cancelled', cancel_requested = 1, finished_at = {NOW},
+                            error = 'cancelled before it started'
+                     WHERE id = ?"
+                )))
+                .bind(id)
+                .execute(&mut *tx)
+                .await?;
+                Some("cancelled")
+            }
+            JobStatus::Running if !requested => {
+                sqlx::query("UPDATE jobs SET cancel_requested = 1 WHERE id = ?")
+                    .bind(id)
+                    .execute(&mut *tx)
+                    .await?;
+                Some("cancel_requested")
+            }
+            _ => None,
+        };
+        if let Some(event) = event {
+            sqlx::query("INSERT INTO job_events (job_id, event, attempt) VALUES (?, ?, ?)")
+                .bind(id)
+                .bind(event)
+                .bind(attempts)
+                .execute(&mut *tx)
+                .await?;
+        }
+        tx.commit().await?;
+        let job = self
+            .get_job(org_id, id)
+            .await?
+            .ok_or(sqlx::Error::RowNotFound)?;
+        Ok(match status {
+            JobStatus::Queued => Cancel::Cancelled(job),
+            JobStatus::Running => Cancel::Requested(job),
+            _ => Cancel::AlreadyFinished(job),
+        })
+    }
+
+    /// Restart recovery: every job left `running` by a previous process goes back to `queued`.
+    pub async fn requeue_running(&self) -> Result<u64> {
+        let mut tx = self.pool.begin().await?;
+        sqlx::query(
+            "INSERT INTO job_events (job_id, event, attempt)
+             SELECT id, 'requeued', attempts FROM jobs WHERE status = 'running'",
+        )
+        .execute(&mut *tx)
+        .await?;
+        let r = sqlx::query("UPDATE jobs SET status = 'queued' WHERE status = 'running'")
+            .execute(&mut *tx)
+            .await?;
+        tx.commit().await?;
+        Ok(r.rows_affected())
+    }
+}

@@ -1,0 +1,143 @@
+//! Patients of an organization. Every query is scoped by `org_id`: a patient of another
+//! organization is indistinguishable from a missing one.
+
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use super::{Db, Result};
+
+/// A patient record.
+#[derive(Debug, Clone, Serialize, sqlx::FromRow, ToSchema)]
+#[schema(example = json!({
+    "id": 1, "external_id": "MRN-000123", "name": "A. Example", "birth_year": 1984,
+    "sex": "female", "notes": "Right AFO since 2021", "created_at": "2026-01-05T10:00:00.000Z",
+    "updated_at": "2026-01-05T10:00:00.000Z"
+}))]
+pub struct Patient {
+    pub id: i64,
+    /// The clinic's own identifier (e.g. medical record number); unique in the organization.
+    pub external_id: String,
+    pub name: Option<String>,
+    pub birth_year: Option<i64>,
+    /// `female`, `male`, `other` or `unknown`.
+    pub sex: Option<String>,
+    pub notes: Option<String>,
+    pub created_at: String,
+    pub updated_at: String,
+}
+
+/// Validated patient fields, as written by create and update.
+#[derive(Debug, Clone)]
+pub struct PatientFields {
+    pub external_id: String,
+    pub name: Option<String>,
+    pub birth_year: Option<i64>,
+    pub sex: Option<String>,
+    pub notes: Option<String>,
+}
+
+impl Db {
+    pub async fn create_patient(
+        &self,
+        org_id: i64,
+        f: &PatientFields,
+    ) -> Result<Patient, sqlx::Error> {
+        sqlx::query_as(
+            "INSERT INTO patients (org_id, external_id, name, birth_year, sex, notes)
+             VALUES (?, ?, ?, ?, ?, ?)
+             RETURNING id, external_id, name, birth_year, sex, notes, created_at, updated_at",
+        )
+        .bind(org_id)
+        .bind(&f.external_id)
+        .bind(&f.name)
+        .bind(f.birth_year)
+        .bind(&f.sex)
+        .bind(&f.notes)
+        .fetch_one(&self.pool)
+        .await
+    }
+
+    pub async fn get_patient(&self, org_id: i64, id: i64) -> Result<Option<Patient>> {
+        Ok(sqlx::query_as(
+            "SELECT id, external_id, name, birth_year, sex, notes, created_at, updated_at
+             FROM patients WHERE org_id = ? AND id = ?",
+        )
+        .bind(org_id)
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?)
+    }
+
+    /// A page of patients ordered by id, optionally only those whose external id starts with
+    /// `external_id`. Returns the page and the total count matching the filter.
+    pub async fn list_patients(
+        &self,
+        org_id: i64,
+        external_id: Option<&str>,
+        limit: i64,
+        offset: i64,
+    ) -> Result<(Vec<Patient>, i64)> {
+        // Prefix search; LIKE wildcards in the user's text are escaped.
+        let pattern = external_id.map(|s| {
+            let esc = s
+                .replace('\\', "\\\\")
+                .replace('%', "\\%")
+                .replace('_', "\\_");
+            format!("{esc}%")
+        });
+        let rows = sqlx::query_as(
+            "SELECT id, external_id, name, birth_year, sex, notes, created_at, updated_at
+             FROM patients
+             WHERE org_id = ?1 AND (?2 IS NULL OR external_id LIKE ?2 ESCAPE '\\')
+             ORDER BY id LIMIT ?3 OFFSET ?4",
+        )
+        .bind(org_id)
+        .bind(&pattern)
+        .bind(limit)
+        .bind(offset)
+        .fetch_all(&self.pool)
+        .await?;
+        let total = sqlx::query_scalar(
+            "SELECT COUNT(*) FROM patients
+             WHERE org_id = ?1 AND (?2 IS NULL OR external_id LIKE ?2 ESCAPE '\\')",
+        )
+        .bind(org_id)
+        .bind(&pattern)
+        .fetch_one(&self.pool)
+        .await?;
+        Ok((rows, total))
+    }
+
+    pub async fn update_patient(
+        &self,
+        org_id: i64,
+        id: i64,
+        f: &PatientFields,
+    ) -> Result<Option<Patient>, sqlx::Error> {
+        sqlx::query_as(
+            "UPDATE patients SET external_id = ?, name = ?, birth_year = ?, sex = ?, notes = ?,
+                    updated_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now')
+             WHERE org_id = ? AND id = ?
+             RETURNING id, external_id, name, birth_year, sex, notes, created_at, updated_at",
+        )
+        .bind(&f.external_id)
+        .bind(&f.name)
+        .bind(f.birth_year)
+        .bind(&f.sex)
+        .bind(&f.notes)
+        .bind(org_id)
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await
+    }
+
+    /// Deletes a patient and (by cascade) its assessments; its jobs stay, detached.
+    pub async fn delete_patient(&self, org_id: i64, id: i64) -> Result<bool> {
+        let r = sqlx::query("DELETE FROM patients WHERE org_id = ? AND id = ?")
+            .bind(org_id)
+            .bind(id)
+            .execute(&self.pool)
+            .await?;
+        Ok(r.rows_affected() > 0)
+    }
+}

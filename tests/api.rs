@@ -1,0 +1,1064 @@
+//! End-to-end tests of the REST API against the real server binary over HTTP.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::time::Duration;
+
+use common::{Server, assessment};
+use serde_json::{Value, json};
+
+const API_GETS: &[&str] = &[
+    "/api/v1/patients",
+    "/api/v1/patients/1",
+    "/api/v1/patients/1/assessments",
+    "/api/v1/patients/1/assessments/1",
+    "/api/v1/assessments/1",
+    "/api/v1/jobs",
+    "/api/v1/jobs/1",
+    "/api/v1/jobs/1/events",
+    "/api/v1/jobs/1/figure.svg",
+    "/api/v1/jobs/1/trace.csv",
+    "/api/v1/models",
+    "/api/v1/session",
+    "/api/v1/audit",
+];
+
+#[test]
+fn health_docs_static_and_unknown_routes() {
+    let s = Server::start();
+    let r = s.call("GET", "/health", None, None);
+    assert_eq!(r.status, 200);
+    assert_eq!(r.json()["status"], "ok");
+
+    // Interactive docs are served from bundled assets: no reference to another host.
+    let r = s.call("GET", "/docs/", None, None);
+    assert_eq!(r.status, 200, "{}", r.text);
+    assert!(r.text.contains("swagger"), "{}", r.text);
+    for needle in ["src=\"http", "href=\"http", "src='http", "href='http"] {
+        assert!(
+            !r.text.contains(needle),
+            "docs page loads from elsewhere: {needle}"
+        );
+    }
+    let init = s.call("GET", "/docs/swagger-initializer.js", None, None);
+    assert_eq!(init.status, 200);
+    assert!(init.text.contains("/openapi.json"), "{}", init.text);
+    assert!(!init.text.contains("petstore"), "{}", init.text);
+    let css = s.call("GET", "/docs/swagger-ui.css", None, None);
+    assert_eq!(css.status, 200);
+    let bundle = s.call("GET", "/docs/swagger-ui-bundle.js", None, None);
+    assert_eq!(bundle.status, 200);
+    assert!(bundle.text.len() > 100_000);
+
+    let r = s.call("GET", "/", None, None);
+    assert_eq!(r.status, 200);
+    assert!(r.text.contains("<title>Motus</title>"));
+
+    let r = s.get("/api/v1/nothing-here", &s.admin);
+    assert_eq!(r.status, 404);
+    assert_eq!(r.error().0, "not_found");
+    let r = s.call("PUT", "/api/v1/jobs", Some(&s.admin), Some(&json!({})));
+    assert_eq!(r.status, 405);
+    assert_eq!(r.error().0, "method_not_allowed");
+}
+
+#[test]
+fn served_openapi_matches_committed_file() {
+    let s = Server::start();
+    let r = s.call("GET", "/openapi.json", None, None);
+    assert_eq!(r.status, 200);
+    let served: Value = r.json();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/openapi/openapi.json");
+    if std::env::var_os("MOTUS_UPDATE_OPENAPI").is_some() {
+        std::fs::write(path, serde_json::to_string_pretty(&served).unwrap() + "\n").unwrap();
+    }
+    let committed: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap())
+        .expect("openapi/openapi.json is JSON");
+    assert!(
+        served == committed,
+        "openapi/openapi.json is stale: regenerate with `MOTUS_UPDATE_OPENAPI=1 cargo test --test api served_openapi` \
+         or `cargo run -- openapi > openapi/openapi.json`"
+    );
+    // Every route of the API is documented, with its error schema.
+    let paths = served["paths"].as_object().unwrap();
+    for p in [
+        "/health",
+        "/api/v1/patients",
+        "/api/v1/patients/{id}",
+        "/api/v1/patients/{id}/assessments",
+        "/api/v1/patients/{id}/assessments/{version}",
+        "/api/v1/assessments/{id}",
+        "/api/v1/jobs",
+        "/api/v1/jobs/{id}",
+        "/api/v1/jobs/{id}/events",
+        "/api/v1/jobs/{id}/figure.svg",
+        "/api/v1/jobs/{id}/{artifact}",
+        "/api/v1/models",
+        "/api/v1/session",
+        "/api/v1/audit",
+    ] {
+        assert!(paths.contains_key(p), "{p} missing from OpenAPI");
+    }
+    assert!(served["components"]["schemas"]["Assessment"].is_object());
+    assert!(served["components"]["securitySchemes"]["bearer"].is_object());
+}
+
+#[test]
+fn every_api_route_needs_a_valid_token() {
+    let s = Server::start();
+    let mut calls: Vec<(&str, &str)> = API_GETS.iter().map(|p| ("GET", *p)).collect();
+    calls.extend([
+        ("POST", "/api/v1/patients"),
+        ("PUT", "/api/v1/patients/1"),
+        ("DELETE", "/api/v1/patients/1"),
+        ("POST", "/api/v1/patients/1/assessments"),
+        ("POST", "/api/v1/jobs"),
+        ("DELETE", "/api/v1/jobs/1"),
+    ]);
+    for (m, p) in calls {
+        for token in [None, Some("motus_wrong"), Some("")] {
+            let body = (m == "POST" || m == "PUT").then(|| json!({}));
+            let r = s.call(m, p, token, body.as_ref());
+            assert_eq!(r.status, 401, "{m} {p} with {token:?}: {}", r.text);
+            assert_eq!(
+                r.header("www-authenticate"),
+                Some("Bearer realm=\"motus\""),
+                "{m} {p}"
+            );
+            assert_eq!(r.error().0, "unauthorized");
+        }
+    }
+    // Scheme other than Bearer.
+    let r = s.call_raw(
+        "GET",
+        "/api/v1/patients",
+        None,
+        None,
+        &[("Authorization", &format!("Basic {}", s.admin))],
+    );
+    assert_eq!(r.status, 401);
+
+    let r = s.get("/api/v1/session", &s.admin);
+    assert_eq!(r.status, 200);
+    let v = r.json();
+    assert_eq!(v["role"], "admin");
+    assert_eq!(v["organization"], "default");
+}
+
+#[test]
+fn patients_crud_pagination_search_and_validation() {
+    let s = Server::start();
+    let t = &s.admin;
+    let r = s.post(
+        "/api/v1/patients",
+        t,
+        &json!({"external_id": "MRN-1", "name": "Ann Example", "birth_year": 1980, "sex": "female", "notes": "x"}),
+    );
+    assert_eq!(r.status, 201, "{}", r.text);
+    let p = r.json();
+    let id = p["id"].as_i64().unwrap();
+    assert_eq!(p["external_id"], "MRN-1");
+    assert_eq!(p["sex"], "female");
+
+    // Duplicate external id.
+    let r = s.post("/api/v1/patients", t, &json!({"external_id": "MRN-1"}));
+    assert_eq!(r.status, 409);
+    assert_eq!(r.error(), ("conflict".into(), Some("external_id".into())));
+
+    for i in 2..=7 {
+        s.patient(t, &format!("MRN-{i}"));
+    }
+    s.patient(t, "OTHER-1");
+
+    // Pagination.
+    let r = s.get("/api/v1/patients?limit=3&offset=0", t).json();
+    assert_eq!(r["total"], 8);
+    assert_eq!(r["items"].as_array().unwrap().len(), 3);
+    let r2 = s.get("/api/v1/patients?limit=3&offset=3", t).json();
+    let ids1: Vec<i64> = r["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["id"].as_i64().unwrap())
+        .collect();
+    let ids2: Vec<i64> = r2["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["id"].as_i64().unwrap())
+        .collect();
+    assert!(ids1.iter().all(|a| !ids2.contains(a)), "pages overlap");
+    assert!(ids1.last() < ids2.first(), "pages out of order");
+    let last = s.get("/api/v1/patients?limit=3&offset=6", t).json();
+    assert_eq!(last["items"].as_array().unwrap().len(), 2);
+
+    // Search by external id prefix; LIKE wildcards are literal.
+    let r = s.get("/api/v1/patients?external_id=MRN-", t).json();
+    assert_eq!(r["total"], 7);
+    let r = s.get("/api/v1/patients?external_id=OTH", t).json();
+    assert_eq!(r["total"], 1);
+    assert_eq!(r["items"][0]["external_id"], "OTHER-1");
+    let r = s.get("/api/v1/patients?external_id=%25", t).json();
+    assert_eq!(r["total"], 0, "a % in the search is not a wildcard");
+
+    // Get, update, delete.
+    let r = s.get(&format!("/api/v1/patients/{id}"), t);
+    assert_eq!(r.status, 200);
+    assert_eq!(r.json()["name"], "Ann Example");
+    let r = s.call(
+        "PUT",
+        &format!("/api/v1/patients/{id}"),
+        Some(t),
+        Some(&json!({"external_id": "MRN-1b", "birth_year": 1981})),
+    );
+    assert_eq!(r.status, 200, "{}", r.text);
+    let u = r.json();
+    assert_eq!(u["external_id"], "MRN-1b");
+    assert_eq!(u["name"], Value::Null, "PUT replaces every field");
+    assert_eq!(u["birth_year"], 1981);
+    let r = s.call(
+        "PUT",
+        &format!("/api/v1/patients/{id}"),
+        Some(t),
+        Some(&json!({"external_id": "MRN-2"})),
+    );
+    assert_eq!(r.status, 409);
+
+    // Clinicians may not delete.
+    let clin = s.token("default", "clinician");
+    let r = s.call(
+        "DELETE",
+        &format!("/api/v1/patients/{id}"),
+        Some(&clin),
+        None,
+    );
+    assert_eq!(r.status, 403);
+    assert_eq!(r.error().0, "forbidden");
+    let r = s.call("DELETE", &format!("/api/v1/patients/{id}"), Some(t), None);
+    assert_eq!(r.status, 204);
+    assert_eq!(s.get(&format!("/api/v1/patients/{id}"), t).status, 404);
+    assert_eq!(
+        s.call("DELETE", &format!("/api/v1/patients/{id}"), Some(t), None)
+            .status,
+        404
+    );
+
+    // Bad input: each case names its field.
+    let cases: Vec<(Value, u16, Option<&str>)> = vec![
+        (json!({}), 422, Some("external_id")),
+        (json!({"external_id": ""}), 422, Some("external_id")),
+        (
+            json!({"external_id": "x".repeat(65)}),
+            422,
+            Some("external_id"),
+        ),
+        (
+            json!({"external_id": "a\u{0007}b"}),
+            422,
+            Some("external_id"),
+        ),
+        (json!({"external_id": 12}), 422, Some("external_id")),
+        (
+            json!({"external_id": "z", "birth_year": 1800}),
+            422,
+            Some("birth_year"),
+        ),
+        (
+            json!({"external_id": "z", "birth_year": 1990.5}),
+            422,
+            Some("birth_year"),
+        ),
+        (
+            json!({"external_id": "z", "birth_year": "1990"}),
+            422,
+            Some("birth_year"),
+        ),
+        (
+            json!({"external_id": "z", "sex": "robot"}),
+            422,
+            Some("sex"),
+        ),
+        (
+            json!({"external_id": "z", "name": "n".repeat(201)}),
+            422,
+            Some("name"),
+        ),
+        (
+            json!({"external_id": "z", "notes": "n".repeat(4001)}),
+            422,
+            Some("notes"),
+        ),
+        (
+            json!({"external_id": "z", "colour": "red"}),
+            422,
+            Some("colour"),
+        ),
+        (json!([1, 2]), 422, None),
+        (json!("text"), 422, None),
+    ];
+    for (body, status, field) in cases {
+        let r = s.post("/api/v1/patients", t, &body);
+        assert_eq!(r.status, status, "{body}: {}", r.text);
+        assert_eq!(r.error().1.as_deref(), field, "{body}: {}", r.text);
+    }
+    // Malformed JSON, non-finite number, wrong content type, oversized body.
+    for raw in [
+        "{",
+        "{\"external_id\": \"a\",}",
+        "{\"external_id\": \"a\", \"birth_year\": 1e999}",
+        "{\"external_id\": \"a\"} x",
+        "NaN",
+    ] {
+        let r = s.call_raw("POST", "/api/v1/patients", Some(t), Some(raw.into()), &[]);
+        assert!(
+            r.status == 400 || r.status == 422,
+            "{raw}: {} {}",
+            r.status,
+            r.text
+        );
+        r.error();
+    }
+    let r = s.call_raw(
+        "POST",
+        "/api/v1/patients",
+        Some(t),
+        Some("external_id=a".into()),
+        &[("Content-Type", "application/x-www-form-urlencoded")],
+    );
+    assert_eq!(r.status, 415);
+    // An oversized body is refused from its Content-Length, before it is sent (a client that
+    // keeps writing would see the connection closed, so send only the head).
+    {
+        use std::io::{Read, Write};
+        let addr = s.base.trim_start_matches("http://");
+        let mut tcp = std::net::TcpStream::connect(addr).unwrap();
+        tcp.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        write!(
+            tcp,
+            "POST /api/v1/patients HTTP/1.1\r\nHost: {addr}\r\nAuthorization: Bearer {t}\r\n\
+             Content-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+            2 << 20
+        )
+        .unwrap();
+        // The server answers at once but may keep the connection open for the body: read
+        // until the JSON error has arrived.
+        let mut buf = Vec::new();
+        let mut chunk = [0u8; 4096];
+        while !String::from_utf8_lossy(&buf).contains("}}") {
+            match tcp.read(&mut chunk) {
+                Ok(0) | Err(_) => break,
+                Ok(n) => buf.extend_from_slice(&chunk[..n]),
+            }
+        }
+        let resp = String::from_utf8_lossy(&buf);
+        assert!(resp.starts_with("HTTP/1.1 413"), "{resp}");
+        assert!(resp.contains("\"payload_too_large\""), "{resp}");
+    }
+
+    // Bad path and query parameters.
+    for (path, field) in [
+        ("/api/v1/patients/abc", "id"),
+        ("/api/v1/patients/-3", "id"),
+        ("/api/v1/patients/99999999999999999999", "id"),
+        ("/api/v1/patients?limit=0", "limit"),
+        ("/api/v1/patients?limit=101", "limit"),
+        ("/api/v1/patients?limit=x", "limit"),
+        ("/api/v1/patients?offset=-1", "offset"),
+        ("/api/v1/patients?sort=name", "sort"),
+        ("/api/v1/patients?external_id=", "external_id"),
+        ("/api/v1/patients?limit=1&limit=2", "limit"),
+    ] {
+        let r = s.get(path, t);
+        assert_eq!(r.status, 422, "{path}: {}", r.text);
+        assert_eq!(r.error().1.as_deref(), Some(field), "{path}");
+    }
+}
+
+#[test]
+fn assessments_are_immutable_versions() {
+    let s = Server::start();
+    let t = &s.admin;
+    let pid = s.patient(t, "P-1");
+    let url = format!("/api/v1/patients/{pid}/assessments");
+    let r = s.post(&url, t, &json!({"note": "initial", "data": assessment()}));
+    assert_eq!(r.status, 201, "{}", r.text);
+    let a1 = r.json();
+    assert_eq!(a1["version"], 1);
+    let mut second = assessment();
+    second["anthropometry"]["mass_kg"] = json!(74.5);
+    let a2 = s
+        .post(&url, t, &json!({"note": "re-weighed", "data": second}))
+        .json();
+    assert_eq!(a2["version"], 2);
+    assert_eq!(a2["data"]["anthropometry"]["mass_kg"], 74.5);
+
+    let list = s.get(&url, t).json();
+    let versions: Vec<i64> = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["version"].as_i64().unwrap())
+        .collect();
+    assert_eq!(versions, vec![1, 2]);
+    let v1 = s.get(&format!("{url}/1"), t).json();
+    assert_eq!(
+        v1["data"]["anthropometry"]["mass_kg"], 72.0,
+        "version 1 unchanged"
+    );
+    assert_eq!(v1["note"], "initial");
+    let by_id = s
+        .get(&format!("/api/v1/assessments/{}", a2["id"]), t)
+        .json();
+    assert_eq!(by_id["version"], 2);
+    assert_eq!(s.get(&format!("{url}/3"), t).status, 404);
+    assert_eq!(s.get("/api/v1/patients/999/assessments", t).status, 404);
+    // No way to change a version.
+    let r = s.call(
+        "PUT",
+        &format!("/api/v1/assessments/{}", a1["id"]),
+        Some(t),
+        Some(&json!({})),
+    );
+    assert_eq!(r.status, 405);
+    let r = s.call("DELETE", &format!("{url}/1"), Some(t), None);
+    assert_eq!(r.status, 405);
+
+    // Validation by the assessment schema, with the field path.
+    let cases: Vec<(Value, &str)> = vec![
+        (json!({}), "data"),
+        (json!({"data": []}), "data"),
+        (json!({"data": {}}), "data.anthropometry"),
+        (
+            json!({"data": {"anthropometry": {"mass_kg": 5.0, "height_m": 1.7}}}),
+            "data.anthropometry.mass_kg",
+        ),
+        (
+            json!({"data": {"anthropometry": {"mass_kg": 70.0, "height_m": 9.0}}}),
+            "data.anthropometry.height_m",
+        ),
+        (
+            json!({"data": {"anthropometry": {"mass_kg": "heavy", "height_m": 1.7}}}),
+            "data.anthropometry.mass_kg",
+        ),
+        (
+            json!({"data": {"anthropometry": {"mass_kg": 70.0, "height_m": 1.7, "shoe": 42}}}),
+            "data.anthropometry.shoe",
+        ),
+        (json!({"data": assessment(), "extra": 1}), "extra"),
+        (
+            json!({"data": assessment(), "note": "n".repeat(501)}),
+            "note",
+        ),
+    ];
+    for (body, field) in cases {
+        let r = s.post(&url, t, &body);
+        assert_eq!(r.status, 422, "{body}: {}", r.text);
+        assert_eq!(r.error().1.as_deref(), Some(field), "{body}: {}", r.text);
+    }
+    assert_eq!(
+        s.get(&url, t).json().as_array().unwrap().len(),
+        2,
+        "nothing stored by bad requests"
+    );
+}
+
+#[test]
+fn organizations_are_isolated() {
+    let s = Server::start();
+    let a = &s.admin;
+    let b = s.token("other-clinic", "admin");
+    let pid = s.patient(a, "SECRET-1");
+    let aid = s
+        .post(
+            &format!("/api/v1/patients/{pid}/assessments"),
+            a,
+            &json!({"data": assessment()}),
+        )
+        .json()["id"]
+        .as_i64()
+        .unwrap();
+    let job = s
+        .post(
+            "/api/v1/jobs",
+            a,
+            &json!({"kind": "diagnostic", "input": {"steps": 1}, "patient_id": pid}),
+        )
+        .json();
+    let jid = job["id"].as_i64().unwrap();
+    s.wait_job(a, jid, Duration::from_secs(20));
+
+    for path in [
+        format!("/api/v1/patients/{pid}"),
+        format!("/api/v1/patients/{pid}/assessments"),
+        format!("/api/v1/patients/{pid}/assessments/1"),
+        format!("/api/v1/assessments/{aid}"),
+        format!("/api/v1/jobs/{jid}"),
+        format!("/api/v1/jobs/{jid}/events"),
+        format!("/api/v1/jobs/{jid}/figure.svg"),
+        format!("/api/v1/jobs/{jid}/trace.csv"),
+    ] {
+        let r = s.get(&path, &b);
+        assert_eq!(r.status, 404, "{path}: {}", r.text);
+    }
+    let r = s.call(
+        "PUT",
+        &format!("/api/v1/patients/{pid}"),
+        Some(&b),
+        Some(&json!({"external_id": "stolen"})),
+    );
+    assert_eq!(r.status, 404);
+    assert_eq!(
+        s.call("DELETE", &format!("/api/v1/patients/{pid}"), Some(&b), None)
+            .status,
+        404
+    );
+    assert_eq!(
+        s.call("DELETE", &format!("/api/v1/jobs/{jid}"), Some(&b), None)
+            .status,
+        404
+    );
+    let r = s.post(
+        &format!("/api/v1/patients/{pid}/assessments"),
+        &b,
+        &json!({"data": assessment()}),
+    );
+    assert_eq!(r.status, 404);
+    let r = s.post(
+        "/api/v1/jobs",
+        &b,
+        &json!({"kind": "diagnostic", "assessment_id": aid}),
+    );
+    assert_eq!(r.status, 404);
+    let r = s.post(
+        "/api/v1/jobs",
+        &b,
+        &json!({"kind": "diagnostic", "input": {"steps": 1}, "patient_id": pid}),
+    );
+    assert_eq!(r.status, 404);
+    assert_eq!(s.get("/api/v1/patients", &b).json()["total"], 0);
+    assert_eq!(s.get("/api/v1/jobs", &b).json()["total"], 0);
+    assert_eq!(
+        s.get("/api/v1/audit", &b).json().as_array().unwrap().len(),
+        0
+    );
+    // The same external id is free in the other organization.
+    s.patient(&b, "SECRET-1");
+    // And A still sees its own.
+    assert_eq!(
+        s.get(&format!("/api/v1/patients/{pid}"), a).json()["external_id"],
+        "SECRET-1"
+    );
+}
+
+#[test]
+fn audit_log_records_reads_and_changes_by_token() {
+    let s = Server::start();
+    let clin = s.token("default", "clinician");
+    let clin_id = s.get("/api/v1/session", &clin).json()["token_id"]
+        .as_i64()
+        .unwrap();
+    let pid = s.patient(&clin, "AUD-1");
+    s.get(&format!("/api/v1/patients/{pid}"), &clin);
+    s.call(
+        "PUT",
+        &format!("/api/v1/patients/{pid}"),
+        Some(&clin),
+        Some(&json!({"external_id": "AUD-1", "name": "B"})),
+    );
+    s.post(
+        &format!("/api/v1/patients/{pid}/assessments"),
+        &clin,
+        &json!({"data": assessment()}),
+    );
+    s.get("/api/v1/patients", &clin);
+
+    assert_eq!(
+        s.get("/api/v1/audit", &clin).status,
+        403,
+        "audit log is admin only"
+    );
+    let log = s
+        .get(&format!("/api/v1/audit?patient_id={pid}"), &s.admin)
+        .json();
+    let entries: Vec<(String, String, i64)> = log
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            assert_eq!(e["patient_id"], pid);
+            (
+                e["action"].as_str().unwrap().into(),
+                e["resource"].as_str().unwrap().into(),
+                e["token_id"].as_i64().unwrap(),
+            )
+        })
+        .collect();
+    let want = [
+        ("create", "patient"),
+        ("read", "patient"),
+        ("update", "patient"),
+        ("create", "assessment"),
+        ("read", "patient"),
+    ];
+    let got: Vec<(&str, &str)> = entries
+        .iter()
+        .rev()
+        .map(|(a, r, _)| (a.as_str(), r.as_str()))
+        .collect();
+    assert_eq!(got, want);
+    assert!(entries.iter().all(|e| e.2 == clin_id));
+    // The log carries no names or values.
+    assert!(!log.to_string().contains("AUD-1"));
+    assert!(
+        !s.log.lock().unwrap().contains("AUD-1"),
+        "patient identifiers in the server log"
+    );
+}
+
+fn submit(s: &Server, body: Value) -> Value {
+    let r = s.post("/api/v1/jobs", &s.admin, &body);
+    assert_eq!(r.status, 202, "{}", r.text);
+    r.json()
+}
+
+#[test]
+fn jobs_run_fail_cancel_and_serve_results() {
+    let s = Server::start();
+    let t = &s.admin;
+    let models = s.get("/api/v1/models", t).json();
+    assert!(
+        models
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m["kind"] == "diagnostic" && m["artifacts"][0] == "trace.csv")
+    );
+
+    // Success: result, figure, artifact.
+    let j = submit(
+        &s,
+        json!({"kind": "diagnostic", "input": {"steps": 5, "step_ms": 10}}),
+    );
+    assert_eq!(j["status"], "queued");
+    let id = j["id"].as_i64().unwrap();
+    let done = s.wait_job(t, id, Duration::from_secs(20));
+    assert_eq!(done["status"], "succeeded", "{done}");
+    assert_eq!(done["result"]["steps_done"], 5);
+    assert_eq!(done["attempts"], 1);
+    assert_eq!(done["progress"]["iteration"], 5);
+    let events: Vec<&str> = done["history"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["event"].as_str().unwrap())
+        .collect();
+    assert_eq!(events, ["submitted", "claimed", "succeeded"]);
+    let fig = s.get(&format!("/api/v1/jobs/{id}/figure.svg"), t);
+    assert_eq!(fig.status, 200);
+    assert_eq!(fig.header("content-type"), Some("image/svg+xml"));
+    assert!(fig.text.starts_with("<svg") && fig.text.contains("5 steps"));
+    let csv = s.get(&format!("/api/v1/jobs/{id}/trace.csv"), t);
+    assert_eq!(csv.status, 200);
+    assert_eq!(csv.text.lines().count(), 6);
+    assert_eq!(
+        s.get(&format!("/api/v1/jobs/{id}/posture.mot"), t).status,
+        404
+    );
+    assert_eq!(
+        s.call("DELETE", &format!("/api/v1/jobs/{id}"), Some(t), None)
+            .status,
+        409
+    );
+
+    // Failure, infeasibility, a panicking solve and the time limit are outcomes, not crashes.
+    let f = submit(
+        &s,
+        json!({"kind": "diagnostic", "input": {"steps": 5, "fail_at_step": 2}}),
+    );
+    let inf = submit(
+        &s,
+        json!({"kind": "diagnostic", "input": {"steps": 2, "infeasible": true}}),
+    );
+    let pan = submit(
+        &s,
+        json!({"kind": "diagnostic", "input": {"steps": 3, "panic_at_step": 1}}),
+    );
+    let slow = submit(
+        &s,
+        json!({"kind": "diagnostic", "input": {"steps": 1000, "step_ms": 20}, "time_limit_s": 0.3}),
+    );
+    let f = s.wait_job(t, f["id"].as_i64().unwrap(), Duration::from_secs(20));
+    assert_eq!(f["status"], "failed");
+    assert_eq!(f["reason"], "diagnostic failure at step 2");
+    let inf = s.wait_job(t, inf["id"].as_i64().unwrap(), Duration::from_secs(20));
+    assert_eq!(inf["status"], "infeasible");
+    assert!(inf["reason"].as_str().unwrap().contains("infeasible"));
+    assert_eq!(inf["result"]["steps_done"], 2);
+    assert_eq!(
+        s.get(&format!("/api/v1/jobs/{}/figure.svg", inf["id"]), t)
+            .status,
+        200
+    );
+    let pan = s.wait_job(t, pan["id"].as_i64().unwrap(), Duration::from_secs(20));
+    assert_eq!(pan["status"], "failed");
+    assert!(
+        pan["reason"]
+            .as_str()
+            .unwrap()
+            .contains("internal solver error")
+    );
+    let slow = s.wait_job(t, slow["id"].as_i64().unwrap(), Duration::from_secs(20));
+    assert_eq!(slow["status"], "failed");
+    assert!(
+        slow["reason"]
+            .as_str()
+            .unwrap()
+            .contains("time limit of 0.3 s"),
+        "{slow}"
+    );
+    assert_eq!(
+        s.get(&format!("/api/v1/jobs/{}/figure.svg", f["id"]), t)
+            .status,
+        409
+    );
+    assert_eq!(s.get("/health", t).status, 200, "server survived the panic");
+
+    // Cancel a running job: it stops within moments, long before it would finish.
+    let long = submit(
+        &s,
+        json!({"kind": "diagnostic", "input": {"steps": 2000, "step_ms": 10}}),
+    );
+    let lid = long["id"].as_i64().unwrap();
+    let t0 = std::time::Instant::now();
+    while s.get(&format!("/api/v1/jobs/{lid}"), t).json()["status"] != "running" {
+        assert!(t0.elapsed() < Duration::from_secs(10));
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let r = s.call("DELETE", &format!("/api/v1/jobs/{lid}"), Some(t), None);
+    assert_eq!(r.status, 202, "{}", r.text);
+    assert_eq!(r.json()["cancel_requested"], true);
+    let c = s.wait_job(t, lid, Duration::from_secs(5));
+    assert_eq!(c["status"], "cancelled");
+    assert!(c["progress"]["iteration"].as_u64().unwrap() < 2000);
+    assert_eq!(
+        s.call("DELETE", &format!("/api/v1/jobs/{lid}"), Some(t), None)
+            .status,
+        200,
+        "cancel is idempotent"
+    );
+
+    // Cancel queued jobs: fill both workers first.
+    let blockers: Vec<i64> = (0..2)
+        .map(|_| {
+            submit(
+                &s,
+                json!({"kind": "diagnostic", "input": {"steps": 100, "step_ms": 20}}),
+            )["id"]
+                .as_i64()
+                .unwrap()
+        })
+        .collect();
+    let q = submit(&s, json!({"kind": "diagnostic", "input": {"steps": 1}}));
+    let qid = q["id"].as_i64().unwrap();
+    let r = s.call("DELETE", &format!("/api/v1/jobs/{qid}"), Some(t), None);
+    assert_eq!(r.status, 200, "{}", r.text);
+    assert_eq!(r.json()["status"], "cancelled");
+    for b in blockers {
+        s.call("DELETE", &format!("/api/v1/jobs/{b}"), Some(t), None);
+        s.wait_job(t, b, Duration::from_secs(10));
+    }
+    let q = s.wait_job(t, qid, Duration::from_secs(5));
+    assert_eq!(q["attempts"], 0, "a cancelled queued job never runs");
+
+    // Listing and filters.
+    let all = s.get("/api/v1/jobs?limit=100", t).json();
+    assert_eq!(all["total"], 9);
+    assert!(all["items"][0].get("result").is_none() || all["items"][0]["result"].is_null());
+    let failed = s.get("/api/v1/jobs?status=failed", t).json();
+    assert_eq!(failed["total"], 3);
+    assert!(
+        failed["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|j| j["status"] == "failed")
+    );
+    assert_eq!(
+        s.get("/api/v1/jobs?status=done", t).error().1.as_deref(),
+        Some("status")
+    );
+    assert_eq!(
+        s.get("/api/v1/jobs?patient_id=0", t).error().1.as_deref(),
+        Some("patient_id")
+    );
+}
+
+#[test]
+fn job_input_from_assessment_with_overrides_and_validation() {
+    let s = Server::start();
+    let t = &s.admin;
+    let pid = s.patient(t, "J-1");
+    let aid = s
+        .post(
+            &format!("/api/v1/patients/{pid}/assessments"),
+            t,
+            &json!({"data": assessment()}),
+        )
+        .json()["id"]
+        .as_i64()
+        .unwrap();
+    // The stored assessment is loaded and the overrides merged on top (RFC 7396): here they
+    // replace the body by a diagnostic input, which proves both the load and the merge.
+    let j = submit(
+        &s,
+        json!({"kind": "diagnostic", "assessment_id": aid, "overrides": {"anthropometry": null, "steps": 2}}),
+    );
+    assert_eq!(j["input"], json!({"steps": 2}));
+    assert_eq!(j["patient_id"], pid);
+    assert_eq!(j["assessment_id"], aid);
+    assert_eq!(
+        s.wait_job(t, j["id"].as_i64().unwrap(), Duration::from_secs(20))["status"],
+        "succeeded"
+    );
+    let by_patient = s.get(&format!("/api/v1/jobs?patient_id={pid}"), t).json();
+    assert_eq!(by_patient["total"], 1);
+    // Without the override the assessment is not a diagnostic input: the error names the field.
+    let r = s.post(
+        "/api/v1/jobs",
+        t,
+        &json!({"kind": "diagnostic", "assessment_id": aid}),
+    );
+    assert_eq!(r.status, 422);
+    assert_eq!(r.error().1.as_deref(), Some("input.anthropometry"));
+
+    let cases: Vec<(Value, u16, Option<&str>)> = vec![
+        (json!({}), 422, Some("kind")),
+        (json!({"kind": "warp_drive"}), 422, Some("kind")),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": 0}}),
+            422,
+            Some("input.steps"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": 1, "step_ms": 70000}}),
+            422,
+            Some("input.step_ms"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": -1}}),
+            422,
+            Some("input.steps"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": 1, "warp": 9}}),
+            422,
+            Some("input.warp"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": [1]}),
+            422,
+            Some("input"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": 1}, "options": {"starts": 3}}),
+            422,
+            Some("options.starts"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": 1}, "options": 3}),
+            422,
+            Some("options"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": 1}, "assessment_id": aid}),
+            422,
+            Some("input"),
+        ),
+        (
+            json!({"kind": "diagnostic", "assessment_id": aid, "patient_id": pid}),
+            422,
+            Some("patient_id"),
+        ),
+        (
+            json!({"kind": "diagnostic", "assessment_id": 999_999}),
+            404,
+            None,
+        ),
+        (
+            json!({"kind": "diagnostic", "assessment_id": "one"}),
+            422,
+            Some("assessment_id"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": 1}, "time_limit_s": 0}),
+            422,
+            Some("time_limit_s"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": 1}, "time_limit_s": 1e6}),
+            422,
+            Some("time_limit_s"),
+        ),
+        (
+            json!({"kind": "diagnostic", "input": {"steps": 1}, "priority": 1}),
+            422,
+            Some("priority"),
+        ),
+    ];
+    for (body, status, field) in cases {
+        let r = s.post("/api/v1/jobs", t, &body);
+        assert_eq!(r.status, status, "{body}: {}", r.text);
+        assert_eq!(r.error().1.as_deref(), field, "{body}: {}", r.text);
+    }
+    assert_eq!(
+        s.get("/api/v1/jobs", t).json()["total"],
+        1,
+        "no job from bad requests"
+    );
+}
+
+#[test]
+fn idempotency_key_makes_retries_safe() {
+    let s = Server::start();
+    let t = &s.admin;
+    let body = json!({"kind": "diagnostic", "input": {"steps": 1}}).to_string();
+    let h = [("Idempotency-Key", "retry-123")];
+    let r1 = s.call_raw("POST", "/api/v1/jobs", Some(t), Some(body.clone()), &h);
+    assert_eq!(r1.status, 202);
+    assert_eq!(r1.header("idempotent-replayed"), None);
+    let r2 = s.call_raw("POST", "/api/v1/jobs", Some(t), Some(body.clone()), &h);
+    assert_eq!(r2.status, 202);
+    assert_eq!(r2.header("idempotent-replayed"), Some("true"));
+    assert_eq!(r1.json()["id"], r2.json()["id"]);
+    assert_eq!(s.get("/api/v1/jobs", t).json()["total"], 1);
+    // Same key, different request.
+    let other = json!({"kind": "diagnostic", "input": {"steps": 2}}).to_string();
+    let r3 = s.call_raw("POST", "/api/v1/jobs", Some(t), Some(other.clone()), &h);
+    assert_eq!(r3.status, 422);
+    assert_eq!(r3.error().1.as_deref(), Some("Idempotency-Key"));
+    // Keys are per organization.
+    let b = s.token("org-b", "clinician");
+    let r4 = s.call_raw("POST", "/api/v1/jobs", Some(&b), Some(body.clone()), &h);
+    assert_eq!(r4.status, 202);
+    assert_ne!(r4.json()["id"], r1.json()["id"]);
+    // Concurrent retries still make one job.
+    let key = [("Idempotency-Key", "burst")];
+    let ids: BTreeSet<i64> = std::thread::scope(|sc| {
+        let hs: Vec<_> = (0..8)
+            .map(|_| {
+                sc.spawn(|| {
+                    s.call_raw("POST", "/api/v1/jobs", Some(t), Some(body.clone()), &key)
+                        .json()["id"]
+                        .as_i64()
+                        .unwrap()
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(ids.len(), 1, "{ids:?}");
+    let bad = s.call_raw(
+        "POST",
+        "/api/v1/jobs",
+        Some(t),
+        Some(body),
+        &[("Idempotency-Key", "")],
+    );
+    assert_eq!(bad.status, 422);
+}
+
+/// Reads a server-sent events stream to its end: (event, data) pairs.
+fn read_sse(s: &Server, path: &str) -> Vec<(String, Value)> {
+    use std::io::{BufRead, BufReader};
+    let agent: ureq::Agent = ureq::Agent::config_builder()
+        .timeout_global(Some(Duration::from_secs(30)))
+        .build()
+        .into();
+    let resp = agent
+        .get(&s.url(path))
+        .header("Authorization", format!("Bearer {}", s.admin))
+        .call()
+        .unwrap();
+    assert_eq!(
+        resp.headers().get("content-type").unwrap(),
+        "text/event-stream"
+    );
+    let reader = BufReader::new(resp.into_body().into_reader());
+    let (mut out, mut event, mut data) = (Vec::new(), String::new(), String::new());
+    for line in reader.lines() {
+        let line = line.unwrap();
+        if line.is_empty() {
+            if !data.is_empty() {
+                out.push((
+                    std::mem::take(&mut event),
+                    serde_json::from_str(&data).unwrap(),
+                ));
+                data.clear();
+            }
+        } else if let Some(e) = line.strip_prefix("event:") {
+            event = e.trim().to_string();
+        } else if let Some(d) = line.strip_prefix("data:") {
+            data.push_str(d.trim());
+        }
+    }
+    out
+}
+
+#[test]
+fn server_sent_events_stream_progress_and_final_state() {
+    let s = Server::start();
+    let j = submit(
+        &s,
+        json!({"kind": "diagnostic", "input": {"steps": 8, "step_ms": 150}}),
+    );
+    let id = j["id"].as_i64().unwrap();
+    let events = read_sse(&s, &format!("/api/v1/jobs/{id}/events"));
+    let (first, last) = (&events[0], events.last().unwrap());
+    assert_eq!(first.0, "status");
+    assert_eq!(last.0, "status");
+    assert_eq!(last.1["status"], "succeeded", "{events:?}");
+    let iters: Vec<u64> = events
+        .iter()
+        .filter(|e| e.0 == "progress")
+        .map(|e| e.1["iteration"].as_u64().unwrap())
+        .collect();
+    assert!(iters.len() >= 2, "progress events: {events:?}");
+    assert!(iters.windows(2).all(|w| w[0] < w[1]), "{iters:?}");
+    assert!(
+        events
+            .iter()
+            .any(|e| e.0 == "status" && e.1["status"] == "running"),
+        "{events:?}"
+    );
+    // A finished job: one status event, then the stream ends.
+    let again = read_sse(&s, &format!("/api/v1/jobs/{id}/events"));
+    assert_eq!(again.len(), 1);
+    assert_eq!(again[0].1["status"], "succeeded");
+    // A cancelled job's stream ends with its cancellation.
+    let c = submit(
+        &s,
+        json!({"kind": "diagnostic", "input": {"steps": 500, "step_ms": 10}}),
+    );
+    let cid = c["id"].as_i64().unwrap();
+    let handle = {
+        let path = format!("/api/v1/jobs/{cid}/events");
+        let s = &s;
+        std::thread::scope(|sc| {
+            let h = sc.spawn(move || read_sse(s, &path));
+            std::thread::sleep(Duration::from_millis(400));
+            s.call(
+                "DELETE",
+                &format!("/api/v1/jobs/{cid}"),
+                Some(&s.admin),
+                None,
+            );
+            h.join().unwrap()
+        })
+    };
+    assert_eq!(
+        handle.last().unwrap().1["status"],
+        "cancelled",
+        "{handle:?}"
+    );
+}

@@ -1,0 +1,213 @@
+//! The command-line interface: help, token creation, local solve, OpenAPI output, first start.
+
+mod common;
+
+use std::io::{BufRead, BufReader};
+use std::process::Stdio;
+use std::time::Duration;
+
+use common::{Server, motus_cmd, temp_dir};
+use serde_json::Value;
+
+#[test]
+fn help_explains_each_command() {
+    let out = motus_cmd(&temp_dir("help")).arg("--help").output().unwrap();
+    assert!(out.status.success());
+    let help = String::from_utf8(out.stdout).unwrap();
+    for word in [
+        "serve",
+        "token",
+        "solve",
+        "openapi",
+        "--bind",
+        "MOTUS_BIND",
+        "MOTUS_DATA_DIR",
+        "MOTUS_DATABASE_URL",
+        "MOTUS_WORKERS",
+        "MOTUS_JOB_TIME_LIMIT_S",
+        "MOTUS_LOG",
+    ] {
+        assert!(help.contains(word), "--help lacks {word}:\n{help}");
+    }
+    let out = motus_cmd(&temp_dir("help"))
+        .args(["token", "create", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8(out.stdout).unwrap();
+    assert!(help.contains("--org") && help.contains("--role"));
+    // Invalid configuration is refused with a message, not silently clamped.
+    let out = motus_cmd(&temp_dir("bad"))
+        .args(["--workers", "0", "serve"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let out = motus_cmd(&temp_dir("bad"))
+        .env("MOTUS_JOB_TIME_LIMIT_S", "-1")
+        .arg("serve")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("job-time-limit-s"));
+}
+
+#[test]
+fn token_create_prints_only_the_token() {
+    let dir = temp_dir("tok");
+    let out = motus_cmd(&dir)
+        .args([
+            "token",
+            "create",
+            "--org",
+            "clinic-a",
+            "--role",
+            "clinician",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(stdout.lines().count(), 1);
+    let token = stdout.trim();
+    assert!(token.starts_with("motus_") && token.len() == 70, "{token}");
+    let out = motus_cmd(&dir)
+        .args(["token", "create", "--org", "clinic-a", "--role", "root"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    // The token works against a server on that data dir, for its organization and role.
+    let s = Server::start_with(dir, &[]);
+    let me = s.get("/api/v1/session", token).json();
+    assert_eq!(me["organization"], "clinic-a");
+    assert_eq!(me["role"], "clinician");
+    // The database stores no clear-text token.
+    let db = std::fs::read(s.dir.join("motus.db")).unwrap();
+    let wal = std::fs::read(s.dir.join("motus.db-wal")).unwrap_or_default();
+    for bytes in [&db, &wal] {
+        assert!(
+            !bytes.windows(token.len()).any(|w| w == token.as_bytes()),
+            "clear-text token stored"
+        );
+    }
+}
+
+#[test]
+fn first_start_writes_admin_token_file_once() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = temp_dir("first");
+    let s = Server::start_with(dir.clone(), &[]);
+    let meta = std::fs::metadata(dir.join("admin-token")).unwrap();
+    assert_eq!(meta.permissions().mode() & 0o777, 0o600);
+    let log = s.log.lock().unwrap().clone();
+    assert!(log.contains(&s.admin), "token printed at first start");
+    assert!(dir.join("motus.db").exists());
+    assert_eq!(
+        s.get("/api/v1/session", &s.admin.clone()).json()["role"],
+        "admin"
+    );
+}
+
+#[test]
+fn solve_runs_a_model_locally() {
+    let dir = temp_dir("solve");
+    let input = dir.join("in.json");
+    std::fs::write(&input, r#"{"steps": 3}"#).unwrap();
+    let svg = dir.join("fig.svg");
+    let out = motus_cmd(&dir)
+        .args(["--diagnostics", "solve", "diagnostic", "--input"])
+        .arg(&input)
+        .arg("--svg")
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["steps_done"], 3);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("3 steps"));
+    // Invalid input names the field; an unknown model lists the available ones.
+    std::fs::write(&input, r#"{"steps": 0}"#).unwrap();
+    let out = motus_cmd(&dir)
+        .args(["--diagnostics", "solve", "diagnostic", "--input"])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("steps"));
+    let out = motus_cmd(&dir)
+        .args(["--diagnostics", "solve", "nope", "--input"])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("available: diagnostic"));
+    // --starts is passed as the `starts` option (the diagnostic model has no options).
+    std::fs::write(&input, r#"{"steps": 1}"#).unwrap();
+    let out = motus_cmd(&dir)
+        .args([
+            "--diagnostics",
+            "solve",
+            "diagnostic",
+            "--starts",
+            "4",
+            "--input",
+        ])
+        .arg(&input)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("options.starts"));
+}
+
+#[test]
+fn openapi_command_matches_committed_file() {
+    let out = motus_cmd(&temp_dir("oa")).arg("openapi").output().unwrap();
+    assert!(out.status.success());
+    let printed: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let committed: Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/openapi/openapi.json"))
+            .unwrap(),
+    )
+    .unwrap();
+    assert!(
+        printed == committed,
+        "regenerate: cargo run -- openapi > openapi/openapi.json"
+    );
+}
+
+#[test]
+fn graceful_shutdown_on_sigterm() {
+    let dir = temp_dir("term");
+    let mut child = motus_cmd(&dir)
+        .args(["--bind", "127.0.0.1:0", "serve"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+    assert!(lines.any(|l| l.unwrap().starts_with("motus listening on")));
+    let pid = child.id().to_string();
+    assert!(
+        std::process::Command::new("kill")
+            .args(["-TERM", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            assert!(status.success(), "{status}");
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "no shutdown on SIGTERM"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}

@@ -1,0 +1,280 @@
+//! Test harness: runs the real `motus` binary on 127.0.0.1 (a free port chosen by the OS) with a
+//! temporary data directory, and talks to it over HTTP.
+
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+pub const BIN: &str = env!("CARGO_BIN_EXE_motus");
+
+static COUNTER: AtomicU32 = AtomicU32::new(0);
+
+/// A fresh, empty temporary directory.
+pub fn temp_dir(tag: &str) -> PathBuf {
+    let n = COUNTER.fetch_add(1, Ordering::SeqCst);
+    let dir = std::env::temp_dir().join(format!("motus-test-{}-{tag}-{n}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A `motus` command with a clean `MOTUS_*` environment.
+pub fn motus_cmd(data_dir: &Path) -> Command {
+    let mut c = Command::new(BIN);
+    for (k, _) in std::env::vars() {
+        if k.starts_with("MOTUS_") {
+            c.env_remove(k);
+        }
+    }
+    c.current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("MOTUS_DATA_DIR", data_dir)
+        .env("MOTUS_LOG", "warn");
+    c
+}
+
+pub struct Resp {
+    pub status: u16,
+    pub headers: ureq::http::HeaderMap,
+    pub text: String,
+}
+
+impl Resp {
+    pub fn json(&self) -> Value {
+        serde_json::from_str(&self.text)
+            .unwrap_or_else(|e| panic!("not JSON ({e}): status {} body {}", self.status, self.text))
+    }
+
+    pub fn header(&self, name: &str) -> Option<&str> {
+        self.headers.get(name).and_then(|v| v.to_str().ok())
+    }
+
+    /// Asserts the error envelope and returns (code, field).
+    pub fn error(&self) -> (String, Option<String>) {
+        let v = self.json();
+        let e = &v["error"];
+        assert!(
+            e["message"].as_str().is_some_and(|m| !m.is_empty()),
+            "no message: {v}"
+        );
+        (
+            e["code"]
+                .as_str()
+                .unwrap_or_else(|| panic!("no code: {v}"))
+                .to_string(),
+            e["field"].as_str().map(str::to_string),
+        )
+    }
+}
+
+pub struct Server {
+    child: Option<Child>,
+    pub base: String,
+    pub dir: PathBuf,
+    pub admin: String,
+    pub log: Arc<Mutex<String>>,
+    agent: ureq::Agent,
+    keep_dir: bool,
+}
+
+impl Server {
+    pub fn start() -> Self {
+        Self::start_with(temp_dir("srv"), &[])
+    }
+
+    /// Starts the server on `dir` (kept, e.g. for a restart) with extra arguments.
+    pub fn start_with(dir: PathBuf, args: &[&str]) -> Self {
+        let mut child = motus_cmd(&dir)
+            .args(["--bind", "127.0.0.1:0", "--diagnostics", "--workers", "2"])
+            .args(args)
+            .arg("serve")
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("spawn motus");
+        let stderr = child.stderr.take().unwrap();
+        let log = Arc::new(Mutex::new(String::new()));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let log2 = log.clone();
+        std::thread::spawn(move || {
+            let mut tx = Some(tx);
+            for line in BufReader::new(stderr).lines() {
+                let Ok(line) = line else { break };
+                if let Some(addr) = line.strip_prefix("motus listening on ")
+                    && let Some(tx) = tx.take()
+                {
+                    let _ = tx.send(addr.trim().to_string());
+                }
+                let mut l = log2.lock().unwrap();
+                l.push_str(&line);
+                l.push('\n');
+            }
+        });
+        let base = rx
+            .recv_timeout(Duration::from_secs(60))
+            .unwrap_or_else(|_| panic!("server did not start; log:\n{}", log.lock().unwrap()));
+        // Written at a first start; a data dir prepared with `token create` has none.
+        let admin = match std::fs::read_to_string(dir.join("admin-token")) {
+            Ok(t) => t.trim().to_string(),
+            Err(_) => {
+                let out = motus_cmd(&dir)
+                    .args(["token", "create", "--org", "default", "--role", "admin"])
+                    .output()
+                    .unwrap();
+                String::from_utf8(out.stdout).unwrap().trim().to_string()
+            }
+        };
+        let agent: ureq::Agent = ureq::Agent::config_builder()
+            .http_status_as_error(false)
+            .timeout_global(Some(Duration::from_secs(30)))
+            .build()
+            .into();
+        Server {
+            child: Some(child),
+            base,
+            dir,
+            admin,
+            log,
+            agent,
+            keep_dir: false,
+        }
+    }
+
+    /// Kills the process with SIGKILL (no clean shutdown) and keeps the data dir.
+    pub fn kill9(mut self) -> PathBuf {
+        let mut child = self.child.take().unwrap();
+        child.kill().unwrap(); // SIGKILL on Unix
+        child.wait().unwrap();
+        self.keep_dir = true;
+        self.dir.clone()
+    }
+
+    pub fn url(&self, path: &str) -> String {
+        format!("{}{path}", self.base)
+    }
+
+    /// Sends a request; `body` is sent as JSON.
+    pub fn call(
+        &self,
+        method: &str,
+        path: &str,
+        token: Option<&str>,
+        body: Option<&Value>,
+    ) -> Resp {
+        self.call_raw(method, path, token, body.map(|b| b.to_string()), &[])
+    }
+
+    pub fn call_raw(
+        &self,
+        method: &str,
+        path: &str,
+        token: Option<&str>,
+        body: Option<String>,
+        headers: &[(&str, &str)],
+    ) -> Resp {
+        let mut req = ureq::http::Request::builder()
+            .method(method)
+            .uri(self.url(path));
+        if let Some(t) = token {
+            req = req.header("Authorization", format!("Bearer {t}"));
+        }
+        let has_ct = headers
+            .iter()
+            .any(|(k, _)| k.eq_ignore_ascii_case("content-type"));
+        if body.is_some() && !has_ct {
+            req = req.header("Content-Type", "application/json");
+        }
+        for (k, v) in headers {
+            req = req.header(*k, *v);
+        }
+        let resp = match body {
+            Some(b) => self.agent.run(req.body(b).unwrap()),
+            None => self.agent.run(req.body(()).unwrap()),
+        }
+        .unwrap_or_else(|e| panic!("{method} {path}: {e}"));
+        let status = resp.status().as_u16();
+        let headers = resp.headers().clone();
+        let text = resp.into_body().read_to_string().unwrap_or_default();
+        Resp {
+            status,
+            headers,
+            text,
+        }
+    }
+
+    pub fn get(&self, path: &str, token: &str) -> Resp {
+        self.call("GET", path, Some(token), None)
+    }
+
+    pub fn post(&self, path: &str, token: &str, body: &Value) -> Resp {
+        self.call("POST", path, Some(token), Some(body))
+    }
+
+    /// Creates a token for another organization with the CLI (while the server runs).
+    pub fn token(&self, org: &str, role: &str) -> String {
+        let out = motus_cmd(&self.dir)
+            .args(["token", "create", "--org", org, "--role", role])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).unwrap().trim().to_string()
+    }
+
+    /// Polls a job until it is in a terminal state.
+    pub fn wait_job(&self, token: &str, id: i64, timeout: Duration) -> Value {
+        let t0 = Instant::now();
+        loop {
+            let r = self.get(&format!("/api/v1/jobs/{id}"), token);
+            assert_eq!(r.status, 200, "{}", r.text);
+            let j = r.json();
+            let s = j["status"].as_str().unwrap();
+            if !matches!(s, "queued" | "running") {
+                return j;
+            }
+            assert!(
+                t0.elapsed() < timeout,
+                "job {id} still {s} after {timeout:?}"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// Creates a patient and returns its id.
+    pub fn patient(&self, token: &str, external_id: &str) -> i64 {
+        let r = self.post(
+            "/api/v1/patients",
+            token,
+            &serde_json::json!({"external_id": external_id}),
+        );
+        assert_eq!(r.status, 201, "{}", r.text);
+        r.json()["id"].as_i64().unwrap()
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+        if !self.keep_dir && !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
+/// A minimal valid assessment body.
+pub fn assessment() -> Value {
+    serde_json::json!({"anthropometry": {"mass_kg": 72.0, "height_m": 1.76}})
+}

@@ -1,0 +1,113 @@
+//! Durability: kill -9 the server while jobs run, restart it on the same database, and check
+//! that every accepted job reaches a terminal state exactly once.
+
+mod common;
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+use common::{Server, temp_dir};
+use serde_json::{Value, json};
+
+fn jobs(s: &Server) -> Vec<Value> {
+    s.get("/api/v1/jobs?limit=100", &s.admin).json()["items"]
+        .as_array()
+        .unwrap()
+        .clone()
+}
+
+#[test]
+fn sigkill_while_running_loses_no_job_and_runs_none_twice() {
+    let s = Server::start_with(temp_dir("restart"), &[]);
+    let admin = s.admin.clone();
+    let n = 10;
+    let mut ids = Vec::new();
+    for _ in 0..n {
+        // 12 steps of 50 ms: 0.6 s each, 2 workers: about 3 s for all.
+        let r = s.post(
+            "/api/v1/jobs",
+            &admin,
+            &json!({"kind": "diagnostic", "input": {"steps": 12, "step_ms": 50}}),
+        );
+        assert_eq!(r.status, 202);
+        ids.push(r.json()["id"].as_i64().unwrap());
+    }
+    // Wait until some jobs finished and some run, then kill.
+    let t0 = Instant::now();
+    let before = loop {
+        let js = jobs(&s);
+        let done = js.iter().filter(|j| j["status"] == "succeeded").count();
+        let running = js.iter().filter(|j| j["status"] == "running").count();
+        if done >= 2 && running >= 1 {
+            break js;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "jobs did not progress: {js:?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    // Results of jobs that had finished before the kill: their run nonce must not change.
+    let mut finished_before: HashMap<i64, Value> = HashMap::new();
+    for j in before.iter().filter(|j| j["status"] == "succeeded") {
+        let id = j["id"].as_i64().unwrap();
+        let full = s.get(&format!("/api/v1/jobs/{id}"), &admin).json();
+        finished_before.insert(id, full["result"]["run_nonce"].clone());
+    }
+    let dir = s.kill9();
+
+    let s = Server::start_with(dir, &[]);
+    assert_eq!(s.admin, admin, "the admin token survives a restart");
+    assert!(
+        !s.log.lock().unwrap().contains("First start"),
+        "no second bootstrap token"
+    );
+    let mut requeued_seen = 0;
+    for id in &ids {
+        let j = s.wait_job(&admin, *id, Duration::from_secs(60));
+        assert_eq!(j["status"], "succeeded", "job {id}: {j}");
+        assert_eq!(j["result"]["steps_done"], 12);
+        let ev: Vec<&str> = j["history"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["event"].as_str().unwrap())
+            .collect();
+        let count = |name: &str| ev.iter().filter(|e| **e == name).count();
+        assert_eq!(count("submitted"), 1, "job {id}: {ev:?}");
+        assert_eq!(
+            count("succeeded"),
+            1,
+            "job {id} finished more than once: {ev:?}"
+        );
+        assert_eq!(
+            count("claimed"),
+            count("requeued") + 1,
+            "job {id} ran without a requeue: {ev:?}"
+        );
+        assert_eq!(j["attempts"].as_u64().unwrap() as usize, count("claimed"));
+        assert_eq!(*ev.last().unwrap(), "succeeded");
+        requeued_seen += count("requeued");
+        if let Some(nonce) = finished_before.get(id) {
+            assert_eq!(
+                count("claimed"),
+                1,
+                "job {id} finished before the kill but ran again: {ev:?}"
+            );
+            assert_eq!(
+                &j["result"]["run_nonce"], nonce,
+                "job {id}'s result changed after restart"
+            );
+        }
+    }
+    assert!(requeued_seen >= 1, "no job was running at the kill");
+    // Each run has its own nonce: no two jobs share a run.
+    let nonces: std::collections::BTreeSet<String> = ids
+        .iter()
+        .map(|id| {
+            s.get(&format!("/api/v1/jobs/{id}"), &admin).json()["result"]["run_nonce"].to_string()
+        })
+        .collect();
+    assert_eq!(nonces.len(), n);
+    let _ = std::fs::remove_dir_all(&s.dir);
+}
