@@ -102,4 +102,7 @@ pub struct Solution {
     pub qp_solves: usize,
     /// Number of iterations that took an equality-constrained Newton step instead of a QP.
     pub newton_steps: usize,
+    /// Number of iterations whose QP was solved by equality-constrained QPs on a working set
+    /// (one sparse factorization each) instead of by Clarabel.
+    pub eqp_steps: usize,
 }

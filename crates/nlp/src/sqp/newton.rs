@@ -79,38 +79,52 @@ pub struct NewtonStep {
     pub z: Vec<f64>,
 }
 
+/// The Hessian of an EQP: lower-triangle structure and values, plus a diagonal shift.
+pub struct EqpHessian<'a> {
+    pub rows: &'a [usize],
+    pub cols: &'a [usize],
+    pub values: &'a [f64],
+    pub shift: f64,
+}
+
+/// Result of one EQP solve on a working set.
+pub enum Eqp {
+    /// The step satisfies every check: it solves the inequality QP with this Hessian.
+    Step(NewtonStep),
+    /// Multipliers of the wrong sign (to drop) and crossed constraints (to add).
+    Change { drop: ActiveSet, add: ActiveSet },
+    /// Wrong inertia, singular or inaccurate factorization.
+    Failed,
+}
+
 /// Solves the EQP on `active` at `point` (constraint values `g`, which a second-order correction
-/// shifts), with Hessian values `(rows, cols, values)` (lower triangle). `None` if the step is
-/// not acceptable (see the module documentation).
-#[allow(clippy::too_many_arguments)]
-pub fn newton_step<P: Problem + ?Sized>(
+/// shifts). With `verify == false` only the linear system is solved (multiplier estimates).
+pub fn solve_eqp<P: Problem + ?Sized>(
     sp: &ScaledProblem<P>,
     point: &Point,
     g: &[f64],
     active: &ActiveSet,
-    rows: &[usize],
-    cols: &[usize],
-    values: &[f64],
+    hessian: &EqpHessian,
     factorizations: &mut usize,
     verify: bool,
-) -> Option<NewtonStep> {
+) -> Eqp {
     let (n, m) = (sp.n, sp.m);
     let na = active.rows.len() + active.bounds.len();
     if na > n {
-        return None;
+        return Eqp::Failed;
     }
     let dim = n + na;
-    // Map constraint row -> KKT row.
     let mut kkt_row = vec![usize::MAX; m];
     for (a, &(i, _)) in active.rows.iter().enumerate() {
         kkt_row[i] = n + a;
     }
-    const REG_PRIMAL: f64 = 1e-12;
     const REG_DUAL: f64 = 1e-11;
+    let reg_primal = 1e-12 + hessian.shift;
+    let values = hessian.values;
     let mut entries: Vec<(usize, usize, usize, f64)> =
         Vec::with_capacity(values.len() + sp.jac_rows.len() + dim);
     for k in 0..values.len() {
-        entries.push((cols[k], rows[k], k, 1.0));
+        entries.push((hessian.cols[k], hessian.rows[k], k, 1.0));
     }
     let jac_offset = values.len();
     for k in 0..sp.jac_rows.len() {
@@ -123,7 +137,7 @@ pub fn newton_step<P: Problem + ?Sized>(
         entries.push((j, n + active.rows.len() + b, CONSTANT, 1.0));
     }
     for j in 0..n {
-        entries.push((j, j, CONSTANT, REG_PRIMAL));
+        entries.push((j, j, CONSTANT, reg_primal));
     }
     for r in n..dim {
         entries.push((r, r, CONSTANT, -REG_DUAL));
@@ -133,14 +147,18 @@ pub fn newton_step<P: Problem + ?Sized>(
     source.extend_from_slice(values);
     source.extend_from_slice(&point.jac);
     pattern.fill(&source);
-    let settings = QDLDLSettingsBuilder::default()
+    let Ok(settings) = QDLDLSettingsBuilder::default()
         .regularize_enable(false)
         .build()
-        .ok()?;
+    else {
+        return Eqp::Failed;
+    };
     *factorizations += 1;
-    let mut f = QDLDLFactorisation::new(&pattern.matrix, Some(settings)).ok()?;
+    let Ok(mut f) = QDLDLFactorisation::new(&pattern.matrix, Some(settings)) else {
+        return Eqp::Failed;
+    };
     if f.positive_inertia() != n || f.D.iter().any(|d| !d.is_finite() || d.abs() < 1e-14) {
-        return None;
+        return Eqp::Failed;
     }
     let mut rhs = vec![0.0; dim];
     for j in 0..n {
@@ -164,12 +182,21 @@ pub fn newton_step<P: Problem + ?Sized>(
     }
     let mut sol = rhs.clone();
     f.solve(&mut sol);
-    // Iterative refinement against the unregularized system (the regularization only keeps
-    // the factorization without pivoting stable).
+    // Iterative refinement against the system without the tiny regularization (which only
+    // keeps the factorization without pivoting going).
     let rhs_norm = rhs.iter().fold(1.0f64, |a, v| a.max(v.abs()));
-    for _ in 0..5 {
-        let mut corr = kkt_residual(&pattern, &sol, &rhs, n, REG_PRIMAL, REG_DUAL);
-        if corr.iter().fold(0.0f64, |a, v| a.max(v.abs())) <= 1e-15 * rhs_norm {
+    let mut res_norm = f64::INFINITY;
+    for _ in 0..6 {
+        let mut corr = kkt_residual(
+            &pattern,
+            &sol,
+            &rhs,
+            n,
+            reg_primal - hessian.shift,
+            REG_DUAL,
+        );
+        res_norm = corr.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if res_norm <= 1e-15 * rhs_norm {
             break;
         }
         f.solve(&mut corr);
@@ -178,30 +205,36 @@ pub fn newton_step<P: Problem + ?Sized>(
         }
     }
     if sol.iter().any(|v| !v.is_finite()) {
-        return None;
+        return Eqp::Failed;
+    }
+    // Without pivoting, LDL' of an indefinite matrix can be unstable: a solution that does not
+    // satisfy the system is not used.
+    if res_norm > 1e-9 * rhs_norm {
+        return Eqp::Failed;
     }
     let mut d = sol[..n].to_vec();
     let mut lambda = vec![0.0; m];
     let mut z = vec![0.0; n];
+    for (a, &(i, _)) in active.rows.iter().enumerate() {
+        lambda[i] = sol[n + a];
+    }
     if !verify {
-        for (a, &(i, _)) in active.rows.iter().enumerate() {
-            lambda[i] = sol[n + a];
-        }
-        return Some(NewtonStep { d, lambda, z });
+        return Eqp::Step(NewtonStep { d, lambda, z });
     }
     let lam_scale = 1.0 + sol[n..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let sign_tol = 1e-8 * lam_scale;
-    for (a, &(i, side)) in active.rows.iter().enumerate() {
-        let mu = sol[n + a];
+    let mut drop = ActiveSet::default();
+    let mut add = ActiveSet::default();
+    for &(i, side) in &active.rows {
+        let mu = lambda[i];
         if (side == Side::Upper && mu < -sign_tol) || (side == Side::Lower && mu > sign_tol) {
-            return None;
+            drop.rows.push((i, side));
         }
-        lambda[i] = mu;
     }
     for (b, &(j, side)) in active.bounds.iter().enumerate() {
         let mu = sol[n + active.rows.len() + b];
         if (side == Side::Upper && mu < -sign_tol) || (side == Side::Lower && mu > sign_tol) {
-            return None;
+            drop.bounds.push((j, side));
         }
         z[j] = mu;
         d[j] = if side == Side::Upper {
@@ -210,7 +243,6 @@ pub fn newton_step<P: Problem + ?Sized>(
             sp.x_lower[j]
         } - point.x[j];
     }
-    // No inactive bound or linearized constraint may be crossed.
     let mut fixed = vec![false; n];
     for &(j, _) in &active.bounds {
         fixed[j] = true;
@@ -220,10 +252,10 @@ pub fn newton_step<P: Problem + ?Sized>(
             continue;
         }
         let v = point.x[j] + d[j];
-        if (is_finite_bound(sp.x_lower[j]) && v < sp.x_lower[j])
-            || (is_finite_bound(sp.x_upper[j]) && v > sp.x_upper[j])
-        {
-            return None;
+        if is_finite_bound(sp.x_lower[j]) && v < sp.x_lower[j] {
+            add.bounds.push((j, Side::Lower));
+        } else if is_finite_bound(sp.x_upper[j]) && v > sp.x_upper[j] {
+            add.bounds.push((j, Side::Upper));
         }
     }
     let mut jd = vec![0.0; m];
@@ -234,13 +266,76 @@ pub fn newton_step<P: Problem + ?Sized>(
         }
         let v = g[i] + jd[i];
         let tol = 1e-8 * (1.0 + v.abs());
-        if (is_finite_bound(sp.g_lower[i]) && v < sp.g_lower[i] - tol)
-            || (is_finite_bound(sp.g_upper[i]) && v > sp.g_upper[i] + tol)
-        {
-            return None;
+        if is_finite_bound(sp.g_lower[i]) && v < sp.g_lower[i] - tol {
+            add.rows.push((i, Side::Lower));
+        } else if is_finite_bound(sp.g_upper[i]) && v > sp.g_upper[i] + tol {
+            add.rows.push((i, Side::Upper));
         }
     }
-    Some(NewtonStep { d, lambda, z })
+    if drop.rows.is_empty()
+        && drop.bounds.is_empty()
+        && add.rows.is_empty()
+        && add.bounds.is_empty()
+    {
+        Eqp::Step(NewtonStep { d, lambda, z })
+    } else {
+        Eqp::Change { drop, add }
+    }
+}
+
+/// A primal-dual active-set loop on EQPs (the working-set update of Hintermüller, Ito &
+/// Kunisch 2003, simplified): constraints the step crosses join the working set, multipliers of
+/// the wrong sign leave it, for at most `max_updates` re-solves. Returns the step and the final
+/// working set, or `None` (the caller then solves the QP by interior point).
+#[allow(clippy::too_many_arguments)]
+pub fn active_set_eqp<P: Problem + ?Sized>(
+    sp: &ScaledProblem<P>,
+    point: &Point,
+    g: &[f64],
+    start: &ActiveSet,
+    hessian: &EqpHessian,
+    max_updates: usize,
+    factorizations: &mut usize,
+) -> Option<(NewtonStep, ActiveSet)> {
+    let mut w = start.clone();
+    for _ in 0..=max_updates {
+        match solve_eqp(sp, point, g, &w, hessian, factorizations, true) {
+            Eqp::Step(step) => return Some((step, w)),
+            Eqp::Failed => return None,
+            Eqp::Change { drop, add } => {
+                w.rows.retain(|e| !drop.rows.contains(e));
+                w.bounds.retain(|e| !drop.bounds.contains(e));
+                w.rows.extend(add.rows);
+                w.bounds.extend(add.bounds);
+                w.rows.sort_unstable_by_key(|e| e.0);
+                w.bounds.sort_unstable_by_key(|e| e.0);
+            }
+        }
+    }
+    None
+}
+
+/// The working set at a point before any QP: equalities, fixed variables, and inequalities and
+/// bounds that hold with equality.
+pub fn initial_active_set<P: Problem + ?Sized>(sp: &ScaledProblem<P>, point: &Point) -> ActiveSet {
+    let mut set = ActiveSet::default();
+    for i in 0..sp.m {
+        let (lo, hi) = (sp.g_lower[i], sp.g_upper[i]);
+        if lo == hi {
+            set.rows.push((i, Side::Equal));
+        }
+    }
+    for j in 0..sp.n {
+        let (lo, hi, v) = (sp.x_lower[j], sp.x_upper[j], point.x[j]);
+        if lo == hi {
+            set.bounds.push((j, Side::Equal));
+        } else if is_finite_bound(lo) && v <= lo {
+            set.bounds.push((j, Side::Lower));
+        } else if is_finite_bound(hi) && v >= hi {
+            set.bounds.push((j, Side::Upper));
+        }
+    }
+    set
 }
 
 /// `rhs - K sol` for the KKT matrix without its regularization (`pattern` holds the upper
@@ -291,17 +386,16 @@ pub fn least_squares_multipliers<P: Problem + ?Sized>(
     }
     let ids: Vec<usize> = (0..sp.n).collect();
     let ones = vec![1.0; sp.n];
-    let step = newton_step(
-        sp,
-        point,
-        &sp.g_lower,
-        &active,
-        &ids,
-        &ids,
-        &ones,
-        factorizations,
-        false,
-    )?;
+    let h = EqpHessian {
+        rows: &ids,
+        cols: &ids,
+        values: &ones,
+        shift: 0.0,
+    };
+    let Eqp::Step(step) = solve_eqp(sp, point, &sp.g_lower, &active, &h, factorizations, false)
+    else {
+        return None;
+    };
     if step.lambda.iter().any(|v| v.abs() > 1e3) {
         return None;
     }

@@ -327,7 +327,7 @@ impl QpBuilder {
             .collect();
         let tol = input.tolerance;
         let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
+            .verbose(std::env::var_os("MOTUS_QP_VERBOSE").is_some())
             .tol_gap_abs(tol)
             .tol_gap_rel(tol)
             .tol_feas(tol)

@@ -18,7 +18,10 @@ use std::time::Instant;
 use super::data::{Point, ScaledProblem, is_finite_bound};
 use super::hessian::{HessianState, MAX_BFGS_VARIABLES};
 use super::merit::{ARMIJO, directional_derivative, merit, update_penalty};
-use super::newton::{ActiveSet, active_set, least_squares_multipliers, newton_step};
+use super::newton::{
+    ActiveSet, Eqp, EqpHessian, NewtonStep, active_set, initial_active_set,
+    least_squares_multipliers, solve_eqp,
+};
 use super::qp::{QpBuilder, QpInput, QpOutput, QpStatus};
 use super::residuals::{kkt, worst_violations};
 use crate::problem::Problem;
@@ -145,6 +148,15 @@ pub fn validate<P: Problem + ?Sized>(
     Ok(())
 }
 
+/// Largest inertia-correction shift (relative to the mean Hessian diagonal) for an EQP step;
+/// beyond it the subproblem goes to Clarabel with the |eigenvalue|-convexified Hessian. Large
+/// shifts make the EQP a short steepest-descent step: on HS 106 (bilinear constraints) that
+/// crawled for hundreds of iterations where the QP jumps between vertices.
+const MAX_EQP_SHIFT: f64 = 1e-2;
+
+/// Proximal term on the diagonal of every QP Hessian: keeps the QP strictly convex.
+const PROX: f64 = 1e-8;
+
 fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
 }
@@ -194,6 +206,7 @@ pub fn solve<P: Problem + ?Sized>(
             message: format!("invalid input: {e}"),
             qp_solves: 0,
             newton_steps: 0,
+            eqp_steps: 0,
         };
     }
     let mut sp = ScaledProblem::new(problem);
@@ -237,10 +250,19 @@ struct Sqp<'s, 'p, P: Problem + ?Sized> {
     active_stable: bool,
     /// Exact Lagrangian Hessian values for Newton steps (exact mode).
     exact_hessian: Vec<f64>,
-    /// The active set of the current step if it is a Newton step.
-    newton_active: Option<ActiveSet>,
+    /// The working set of the current step if it came from EQPs, and whether with the exact
+    /// Hessian (a Newton step) or the convexified one.
+    eqp: Option<(ActiveSet, f64)>,
+    /// Inertia-correction shift of the last EQP step.
+    last_delta: f64,
+    /// Solve the next subproblem by Clarabel (after an EQP step the line search cut short).
+    force_qp: bool,
+    /// Whether `hessian` holds the convexified Hessian of the current iterate.
+    hessian_current: bool,
     newton_steps: usize,
+    eqp_steps: usize,
     factorizations: usize,
+    verbose: bool,
 }
 
 impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
@@ -287,9 +309,14 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             active: None,
             active_stable: false,
             exact_hessian: vec![0.0; sp.hess_rows.len()],
-            newton_active: None,
+            eqp: None,
+            last_delta: 0.0,
+            force_qp: false,
+            hessian_current: false,
             newton_steps: 0,
+            eqp_steps: 0,
             factorizations,
+            verbose: settings.verbose,
         }
     }
 
@@ -334,18 +361,20 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             self.iteration += 1;
 
             let theta = sp.violation_l1(&self.point.g);
-            let step = match self.try_newton(settings) {
+            let step = match self.try_eqp(settings) {
                 Some(step) => step,
                 None => {
-                    self.hessian.update(sp, &self.point.x, &self.lambda);
+                    if !self.hessian_current {
+                        self.hessian.update(sp, &self.point.x, &self.lambda);
+                    }
                     match self.subproblem(settings, theta, time_left) {
                         Ok(step) => step,
                         Err(outcome) => return outcome,
                     }
                 }
             };
-            let next_active = match &self.newton_active {
-                Some(a) => a.clone(),
+            let next_active = match &self.eqp {
+                Some((w, _)) => w.clone(),
                 None => active_set(sp, &self.point, &step.d, &step.lambda, &step.z),
             };
             self.active_stable = self.active.as_ref() == Some(&next_active);
@@ -367,19 +396,18 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 continue;
             }
             stalls = 0;
-            let was_newton = self.newton_active.is_some();
+            let was_newton = self.eqp.is_some();
             match self.line_search(settings, &step, theta, time_left) {
                 Some(alpha) => {
                     self.last_step = alpha;
                     // A Newton step that needed backtracking suggests the active set or the
                     // local model is not right yet: let the next QP decide again.
                     if alpha < 1.0 && was_newton {
-                        self.active_stable = false;
+                        self.force_qp = true;
                     }
                 }
                 None if was_newton => {
-                    self.active_stable = false;
-                    self.active = None;
+                    self.force_qp = true;
                     self.last_step = 0.0;
                 }
                 None => {
@@ -392,64 +420,142 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         }
     }
 
-    /// An equality-constrained Newton step on the settled active set, if one is acceptable.
-    fn try_newton(&mut self, settings: &Settings) -> Option<QpOutput> {
-        self.newton_active = None;
-        if !settings.newton_steps || !self.active_stable || self.elastic {
+    /// A step from equality-constrained QPs (see [`super::newton`]) on a working set, if one
+    /// passes the checks (multiplier signs, no constraint crossed): with the exact Hessian (a
+    /// Newton step) or, where its reduced Hessian is not positive definite, with the exact
+    /// Hessian plus the smallest tried multiple `delta I` that makes it so (inertia correction,
+    /// Nocedal & Wright 2006, sect. 3.4 and 16.2; as in IPOPT, Wächter & Biegler 2006, sect.
+    /// 3.1). A step that passes the checks is a local solution of the QP with that Hessian,
+    /// found with a few sparse factorizations instead of an interior-point solve.
+    fn try_eqp(&mut self, settings: &Settings) -> Option<QpOutput> {
+        let sp = self.sp;
+        self.eqp = None;
+        self.hessian_current = false;
+        if !settings.newton_steps || self.elastic || std::mem::take(&mut self.force_qp) {
             return None;
         }
-        let active = self.active.clone()?;
-        let out = self.newton(&self.point.g.clone(), &active)?;
-        self.nu = update_penalty(self.nu, inf_norm(&out.lambda));
-        self.newton_steps += 1;
-        self.newton_active = Some(active);
-        Some(out)
-    }
-
-    /// Solves the EQP on `active` with constraint values `g` (exact Hessian, or the BFGS matrix).
-    fn newton(&mut self, g: &[f64], active: &ActiveSet) -> Option<QpOutput> {
-        let sp = self.sp;
-        let step = match self.hessian.mode {
+        let mut w = self
+            .active
+            .clone()
+            .unwrap_or_else(|| initial_active_set(sp, &self.point));
+        let g = self.point.g.clone();
+        let (rows, cols, values): (&[usize], &[usize], &[f64]) = match self.hessian.mode {
             HessianMode::Exact => {
-                if self.newton_active.is_none() {
-                    sp.hessian(&self.point.x, &self.lambda, false, &mut self.exact_hessian);
-                }
-                newton_step(
-                    sp,
-                    &self.point,
-                    g,
-                    active,
-                    &sp.hess_rows,
-                    &sp.hess_cols,
-                    &self.exact_hessian,
-                    &mut self.factorizations,
-                    true,
-                )
+                sp.hessian(&self.point.x, &self.lambda, false, &mut self.exact_hessian);
+                (&sp.hess_rows, &sp.hess_cols, &self.exact_hessian)
             }
             HessianMode::DampedBfgs => {
                 self.hessian.update(sp, &self.point.x, &self.lambda);
-                let h = &self.hessian;
-                newton_step(
-                    sp,
-                    &self.point,
-                    g,
-                    active,
-                    &h.rows,
-                    &h.cols,
-                    &h.values,
-                    &mut self.factorizations,
-                    true,
-                )
+                self.hessian_current = true;
+                (&self.hessian.rows, &self.hessian.cols, &self.hessian.values)
             }
-        }?;
-        Some(QpOutput {
+        };
+        let diag_scale = {
+            let (mut sum, mut count) = (0.0, 0usize);
+            for k in 0..rows.len() {
+                if rows[k] == cols[k] {
+                    sum += values[k].abs();
+                    count += 1;
+                }
+            }
+            if count > 0 {
+                (sum / count as f64).max(1.0)
+            } else {
+                1.0
+            }
+        };
+        let mut delta = 0.0;
+        let mut solves = 0;
+        while solves < 16 {
+            solves += 1;
+            let h = EqpHessian {
+                rows,
+                cols,
+                values,
+                shift: delta,
+            };
+            match solve_eqp(sp, &self.point, &g, &w, &h, &mut self.factorizations, true) {
+                Eqp::Step(step) => {
+                    self.eqp = Some((w, delta));
+                    if delta == 0.0 {
+                        self.newton_steps += 1;
+                    } else {
+                        self.eqp_steps += 1;
+                    }
+                    self.last_delta = delta;
+                    return Some(self.eqp_output(step));
+                }
+                Eqp::Failed => {
+                    delta = if delta == 0.0 {
+                        if self.last_delta > 0.0 {
+                            self.last_delta / 3.0
+                        } else {
+                            1e-4 * diag_scale
+                        }
+                    } else {
+                        delta * 10.0
+                    };
+                    if delta > MAX_EQP_SHIFT * diag_scale {
+                        break;
+                    }
+                }
+                Eqp::Change { drop, add } => {
+                    w.rows.retain(|e| !drop.rows.contains(e));
+                    w.bounds.retain(|e| !drop.bounds.contains(e));
+                    w.rows.extend(add.rows);
+                    w.bounds.extend(add.bounds);
+                    w.rows.sort_unstable_by_key(|e| e.0);
+                    w.bounds.sort_unstable_by_key(|e| e.0);
+                }
+            }
+        }
+        if self.verbose {
+            eprintln!("     eqp gave up after {solves} solves (delta {delta:.1e})");
+        }
+        None
+    }
+
+    fn eqp_output(&mut self, step: NewtonStep) -> QpOutput {
+        self.nu = update_penalty(self.nu, inf_norm(&step.lambda));
+        QpOutput {
             status: QpStatus::Solved,
             d: step.d,
             lambda: step.lambda,
             z: step.z,
             t: vec![],
             iterations: 0,
-        })
+        }
+    }
+
+    /// Re-solves the current step's EQP with constraint values `g` (second-order correction).
+    fn eqp_correction(&mut self, g: &[f64]) -> Option<QpOutput> {
+        let sp = self.sp;
+        let (w, delta) = self.eqp.clone()?;
+        let h = match self.hessian.mode {
+            HessianMode::Exact => EqpHessian {
+                rows: &sp.hess_rows,
+                cols: &sp.hess_cols,
+                values: &self.exact_hessian,
+                shift: delta,
+            },
+            HessianMode::DampedBfgs => EqpHessian {
+                rows: &self.hessian.rows,
+                cols: &self.hessian.cols,
+                values: &self.hessian.values,
+                shift: delta,
+            },
+        };
+        match solve_eqp(sp, &self.point, g, &w, &h, &mut self.factorizations, true) {
+            Eqp::Step(step) => Some(QpOutput {
+                status: QpStatus::Solved,
+                d: step.d,
+                lambda: step.lambda,
+                z: step.z,
+                t: vec![],
+                iterations: 0,
+            }),
+            _ => None,
+        }
     }
 
     /// The QP step at the current iterate: normal QP, elastic QP when that is inconsistent.
@@ -461,7 +567,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
     ) -> Result<QpOutput, (Status, String)> {
         let sp = self.sp;
         let tol = self.qp_tolerance(settings);
-        let mut prox = 1e-8 + self.hessian.extra_diagonal;
+        let mut prox = PROX + self.hessian.extra_diagonal;
         // Steps longer than this are treated like an unbounded QP: the proximal term grows, a
         // Levenberg-Marquardt safeguard for Hessians without curvature in some directions.
         let max_step = 1e2 * (1.0 + inf_norm(&self.point.x));
@@ -525,6 +631,12 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             self.rho *= 10.0;
         }
         self.nu = self.nu.max(self.rho);
+        // A consistent linearization again: the next iteration tries the normal QP.
+        if linearized_violation(sp, &g, &self.point.jac, &out.d)
+            <= settings.tolerance * theta.max(1.0)
+        {
+            self.elastic = false;
+        }
         Ok(out)
     }
 
@@ -551,7 +663,14 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             tolerance: tol,
             time_limit: time_left,
         };
-        self.qp.solve(&input, rho, feasibility)
+        let out = self.qp.solve(&input, rho, feasibility);
+        if self.verbose {
+            eprintln!(
+                "     qp: {:?} {} interior-point iterations",
+                out.status, out.iterations
+            );
+        }
+        out
     }
 
     /// Backtracking Armijo search on the l1 merit function with one second-order correction.
@@ -571,10 +690,10 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         if settings.verbose {
             eprintln!(
                 "     step: {} |d|={:.2e} D={:.2e} theta={:.2e} theta_lin={:.2e} nu={:.1e}",
-                if self.newton_active.is_some() {
-                    "newton"
-                } else {
-                    "qp"
+                match self.eqp {
+                    Some((_, 0.0)) => "newton".to_string(),
+                    Some((_, d)) => format!("eqp(delta={d:.1e})"),
+                    None => "qp".to_string(),
                 },
                 inf_norm(&step.d),
                 dd,
@@ -606,30 +725,48 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             }
             if alpha == 1.0 && !tried_soc && theta_t > 0.0 && phi.is_finite() {
                 tried_soc = true;
-                // Second-order correction (N&W eq. 18.51): re-solve the QP with the constraints
-                // linearized around the values at x + d, i.e. g <- g(x + d) - J d.
-                let mut jd = vec![0.0; sp.m];
-                sp.jac_mul(&self.point.jac, &step.d, &mut jd);
-                let shifted: Vec<f64> = (0..sp.m).map(|i| trial.g[i] - jd[i]).collect();
-                let soc = match self.newton_active.clone() {
-                    Some(active) => self.newton(&shifted, &active),
-                    None => {
-                        let prox = 1e-8 + self.hessian.extra_diagonal;
-                        let tol = self.qp_tolerance(settings);
-                        let rho = if self.elastic { Some(self.rho) } else { None };
-                        Some(self.solve_qp(&shifted, prox, tol, time_left, rho, false))
-                    }
-                };
-                if let Some(soc) = soc
-                    && soc.status == QpStatus::Solved
-                {
+                // Second-order corrections (N&W eq. 18.51; up to three, accumulated as in
+                // IPOPT, Wächter & Biegler 2006, sect. 2.4): re-solve the subproblem with the
+                // constraints linearized around the values at the trial point,
+                // g <- g(x + d_k) - J d_k, while the violation keeps falling.
+                let mut base = step.d.clone();
+                let mut base_g = trial.g.clone();
+                let mut theta_prev = theta_t;
+                for _ in 0..3 {
+                    let mut jd = vec![0.0; sp.m];
+                    sp.jac_mul(&self.point.jac, &base, &mut jd);
+                    let shifted: Vec<f64> = (0..sp.m).map(|i| base_g[i] - jd[i]).collect();
+                    let soc = match self.eqp {
+                        Some(_) => self.eqp_correction(&shifted),
+                        None => {
+                            let prox = PROX + self.hessian.extra_diagonal;
+                            let tol = self.qp_tolerance(settings);
+                            let rho = if self.elastic { Some(self.rho) } else { None };
+                            Some(self.solve_qp(&shifted, prox, tol, time_left, rho, false))
+                        }
+                    };
+                    let Some(soc) = soc.filter(|s| s.status == QpStatus::Solved) else {
+                        break;
+                    };
                     let mut t2 = sp.new_point(x.iter().zip(&soc.d).map(|(a, b)| a + b).collect());
                     sp.eval_values(&mut t2);
-                    let phi2 = merit(t2.f, sp.violation_l1(&t2.g), nu);
+                    let theta2 = sp.violation_l1(&t2.g);
+                    let phi2 = merit(t2.f, theta2, nu);
+                    if self.verbose {
+                        eprintln!(
+                            "     soc: phi0={phi0:.6e} phi(x+d)={phi:.6e} phi(x+d_soc)={phi2:.6e}"
+                        );
+                    }
                     if phi2.is_finite() && phi2 <= phi0 + ARMIJO * dd {
                         self.accept(t2, &soc, 1.0, old_grad_lag, &x);
                         return Some(1.0);
                     }
+                    if !(theta2 < 0.99 * theta_prev) {
+                        break;
+                    }
+                    theta_prev = theta2;
+                    base = soc.d;
+                    base_g = t2.g;
                 }
             }
             alpha *= 0.5;
@@ -667,6 +804,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
     ) {
         self.sp.eval_derivatives(&mut trial);
         self.point = trial;
+        // Multipliers move with the step (Nocedal & Wright 2006, Algorithm 18.3).
         for i in 0..self.sp.m {
             self.lambda[i] += alpha * (step.lambda[i] - self.lambda[i]);
         }
@@ -752,6 +890,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             message,
             qp_solves: self.qp.solves,
             newton_steps: self.newton_steps,
+            eqp_steps: self.eqp_steps,
         }
     }
 }
