@@ -6,11 +6,26 @@ use motus_render::posture::*;
 use roxmltree::Document;
 use serde_json::{Value, json};
 
-/// A result as issue 4 specifies it, with the geometry section, built from the example scene.
+/// A result in the JSON of `motus_posture::PostureResult`, built from the example scene.
 fn result() -> Value {
     let s = common::standing_adult();
-    let foot =
-        |f: &Foot| json!({"sole_m": f.sole, "contacts_m": f.contacts, "support_m": f.support});
+    let p = |n: &str| json!(s.points[n]);
+    let side = |x: &str, f: &Foot, orth: &str, joint: &str| {
+        let contacts: Vec<Value> = f
+            .contacts
+            .iter()
+            .map(|c| json!({"position_m": c, "force_n": [0.0, 180.0, 0.0]}))
+            .collect();
+        json!({
+            "hip": p(&format!("hip_{x}")), "knee": p(&format!("knee_{x}")),
+            "ankle": p(&format!("ankle_{x}")), "heel": p(&format!("heel_{x}")),
+            "toe": p(&format!("toe_{x}")),
+            "mtp": [0.13, f.support[0][1] * 0.2, s.points[&format!("toe_{x}")][2]],
+            "sole_outline": f.sole, "contact_points": contacts, "support_surface": f.support,
+            "heel_lift_mm": f.heel_lift_mm, "toe_out_deg": 7.0,
+            "orthosis": {"type": orth, "joint": joint, "moment_nm": -3.25}
+        })
+    };
     let mut acts = serde_json::Map::new();
     for (i, (key, _)) in LEG_GROUPS.iter().enumerate() {
         acts.insert(format!("{key}_r"), json!(0.01 * i as f64));
@@ -39,9 +54,11 @@ fn result() -> Value {
         "activations": acts,
         "ground_reaction": {"r": g(&s.grf.right), "l": g(&s.grf.left)},
         "geometry": {
-            "points_m": s.points,
-            "feet": {"r": foot(&s.feet.right), "l": foot(&s.feet.left)},
-            "base_of_support_m": s.base_of_support
+            "pelvis": p("pelvis"), "lumbar": p("lumbar"), "head_top": p("head_top"),
+            "r": side("r", &s.feet.right, "rigid_afo", "ankle"),
+            "l": side("l", &s.feet.left, "afo_stops", "ankle"),
+            "com": s.com_m,
+            "base_of_support": s.base_of_support
         }
     })
 }
@@ -60,8 +77,11 @@ fn assessment() -> Value {
 fn result_becomes_a_complete_scene() {
     let scene = scene_from_result(&result(), Some(&assessment())).expect("adapter");
     scene.validate().expect("valid scene");
-    // Default skeleton: 5 trunk/pelvis lines and 5 per leg.
-    assert_eq!(scene.segments.len(), 15);
+    // The gait2392 skeleton: 5 trunk/pelvis lines and per leg thigh, shank, hindfoot
+    // triangle (ankle-heel-ball) and toes.
+    assert_eq!(scene.segments.len(), 5 + 2 * 6);
+    assert_eq!(scene.points.len(), 3 + 2 * 6);
+    assert_eq!(scene.feet.right.contacts.len(), 4);
     assert_eq!(scene.annotations.len(), 11);
     let knee = scene
         .annotations
@@ -72,7 +92,7 @@ fn result_becomes_a_complete_scene() {
     let obliq = scene
         .annotations
         .iter()
-        .find(|a| a.label == "Pelvic obliquity")
+        .find(|a| a.label == "Pelvic obliquity (right up +)")
         .unwrap();
     assert_eq!(obliq.plane, Plane::Frontal);
     // 15 leg groups in table order, then the trunk: lateral flexors paired, extensors and
@@ -95,13 +115,19 @@ fn result_becomes_a_complete_scene() {
         .find(|g| g.label == "Trunk extensors")
         .unwrap();
     assert_eq!(ext.midline, Some(0.05));
+    // Kind and moment from the result, the set angle or stops from the assessment.
+    let right = scene.orthoses.right.as_ref().unwrap();
     assert_eq!(
-        scene.orthoses.right.as_ref().map(|o| (o.kind, o.angle_deg)),
-        Some((OrthosisKind::RigidAfo, Some(5.0)))
+        (right.kind, right.angle_deg),
+        (OrthosisKind::RigidAfo, Some(5.0))
     );
+    assert_eq!(right.detail.as_deref(), Some("moment \u{2212}3.2 N m"));
     let left = scene.orthoses.left.as_ref().unwrap();
     assert_eq!(left.kind, OrthosisKind::AfoStops);
-    assert_eq!(left.detail.as_deref(), Some("PF stop \u{2212}5\u{b0}"));
+    assert_eq!(
+        left.detail.as_deref(),
+        Some("PF stop \u{2212}5\u{b0}; moment \u{2212}3.2 N m")
+    );
     assert_eq!(scene.feet.left.heel_lift_mm, 10.0);
 
     let svg = posture_svg_from_result(&result(), Some(&assessment())).unwrap();
@@ -117,32 +143,45 @@ fn result_becomes_a_complete_scene() {
     );
     let texts: Vec<&str> = doc.descendants().filter_map(|n| n.text()).collect();
     assert!(texts.contains(&"Solver status: optimal; cost 0.0123"));
-    assert!(texts.contains(&"Orthosis L: AFO with stops (PF stop \u{2212}5\u{b0})"));
+    assert!(
+        texts.contains(
+            &"Orthosis L: AFO with stops (PF stop \u{2212}5\u{b0}; moment \u{2212}3.2 N m)"
+        )
+    );
 }
 
 #[test]
-fn embedded_assessment_and_explicit_segments_are_used() {
+fn embedded_assessment_is_used_and_the_result_decides_the_kind() {
     let mut r = result();
     r["assessment"] = assessment();
-    r["geometry"]["segments"] = json!([
-        {"name": "thigh_r", "from": "hip_r", "to": "knee_r"},
-        {"name": "trunk", "from": "lumbar", "to": "head_top"}
-    ]);
     let scene = scene_from_result(&r, None).unwrap();
-    assert_eq!(scene.segments.len(), 2);
-    assert_eq!(scene.segments[0].side, Some(Side::Right));
-    assert_eq!(scene.segments[1].side, None);
-    assert!(scene.orthoses.right.is_some());
+    assert_eq!(scene.orthoses.right.as_ref().unwrap().angle_deg, Some(5.0));
+    // The result says no orthosis on the left: none is drawn whatever the assessment says.
+    r["geometry"]["l"]["orthosis"] = json!({"type": "none", "joint": "none", "moment_nm": 0.0});
+    let scene = scene_from_result(&r, None).unwrap();
+    assert!(scene.orthoses.left.is_none());
+    // Without an assessment the kind still shows, without its setting.
+    let mut r = result();
+    r.as_object_mut().unwrap().remove("assessment");
+    let scene = scene_from_result(&r, None).unwrap();
+    let right = scene.orthoses.right.unwrap();
+    assert_eq!(
+        (right.kind, right.angle_deg),
+        (OrthosisKind::RigidAfo, None)
+    );
 }
 
 #[test]
 fn bad_results_name_the_field() {
     let mut r = result();
-    r["geometry"]["points_m"]["knee_r"] = json!([0.0, "high", 0.0]);
+    r["geometry"]["r"]["knee"] = json!([0.0, "high", 0.0]);
     assert_eq!(
         scene_from_result(&r, None).unwrap_err().field,
-        "geometry.points_m.knee_r[1]"
+        "geometry.r.knee[1]"
     );
+    let mut r = result();
+    r["geometry"].as_object_mut().unwrap().remove("l");
+    assert_eq!(scene_from_result(&r, None).unwrap_err().field, "geometry.l");
     let mut r = result();
     r.as_object_mut().unwrap().remove("geometry");
     assert_eq!(scene_from_result(&r, None).unwrap_err().field, "geometry");
@@ -154,10 +193,20 @@ fn bad_results_name_the_field() {
     a["orthoses"]["left"] = json!({"type": "magic"});
     let e = scene_from_result(&result(), Some(&a)).unwrap_err();
     assert_eq!(e.field, "assessment.orthoses.left.type");
+}
+
+#[test]
+fn leg_groups_are_matched_by_number_and_ordered() {
     let mut r = result();
-    r["geometry"]["segments"] = json!([{"from": "hip_r", "to": "elbow_r"}]);
-    assert_eq!(
-        scene_from_result(&r, None).unwrap_err().field,
-        "geometry.segments[0].to"
-    );
+    let acts = r["activations"].as_object_mut().unwrap();
+    let v = acts.remove("4_hamstrings_r").unwrap();
+    acts.insert("4_hamstrings_biart_r".into(), v);
+    let scene = scene_from_result(&r, None).unwrap();
+    assert_eq!(scene.activations[3].label, "Hamstrings");
+    assert_eq!(scene.activations[3].right, Some(0.03));
+    assert!(scene.activations[3].left.is_some());
+    // Table 2.1 order although "10_..." sorts before "2_..." as a string.
+    let labels: Vec<&str> = scene.activations.iter().map(|g| g.label.as_str()).collect();
+    let expect: Vec<&str> = LEG_GROUPS.iter().map(|(_, l)| *l).collect();
+    assert_eq!(&labels[..15], &expect[..]);
 }

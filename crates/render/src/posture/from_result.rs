@@ -2,26 +2,28 @@
 //! posture` and of job kind `posture`, issue 4 item 3), so that the service can draw a result
 //! without this crate depending on the posture model.
 //!
-//! Read from the result: `body_weight_n`, `com_m`, `bos_margin_m`, `status`, `cost`,
-//! `clinical_angles_deg`, `activations` (keyed `<group>_<side>`), `ground_reaction`
-//! (`{"r": {"force_n", "cop_m"}, "l": ...}`) and the drawing section `geometry`:
+//! Read from the result (`motus_posture::PostureResult` serialized): `body_weight_n`, `com_m`,
+//! `bos_margin_m`, `status`, `cost`, `clinical_angles_deg`, `activations` (keyed
+//! `<group>_<side>`, plus the trunk groups), `ground_reaction` (`{"r": {"force_n", "cop_m"},
+//! "l": ...}`) and the drawing section `geometry`:
 //!
 //! ```json
 //! "geometry": {
-//!   "points_m": {"pelvis": [x, y, z], "lumbar": [...], "head_top": [...],
-//!                "hip_r": [...], "knee_r": [...], "ankle_r": [...], "heel_r": [...],
-//!                "toe_r": [...], ... "_l" ...},
-//!   "segments": [{"name": "thigh_r", "from": "hip_r", "to": "knee_r"}, ...],
-//!   "feet": {"r": {"sole_m": [[x, y, z], ...], "contacts_m": [...], "support_m": [...]},
-//!            "l": {...}},
-//!   "base_of_support_m": [[x, y, z], ...]
+//!   "pelvis": [x, y, z], "lumbar": [...], "head_top": [...],
+//!   "r": {"hip": [...], "knee": [...], "ankle": [...], "heel": [...], "mtp": [...],
+//!         "toe": [...], "sole_outline": [[x, y, z], ...],
+//!         "contact_points": [{"position_m": [...], "force_n": [...]}, ...],
+//!         "support_surface": [[x, y, z], ...], "heel_lift_mm": 10,
+//!         "orthosis": {"type": "rigid_afo", "joint": "ankle", "moment_nm": 3.2}},
+//!   "l": {...},
+//!   "base_of_support": [[x, y, z], ...]
 //! }
 //! ```
 //!
-//! `segments` may be left out: the gait2392 skeleton is then drawn between the points present.
-//! Orthoses and heel lifts come from the assessment the result was computed for (its
-//! `orthoses` and `heel_lift_mm`, as in the assessment schema), given separately or embedded
-//! in the result as `assessment`.
+//! The segments are the gait2392 skeleton between these points. The orthosis kind and moment
+//! come from the result; its set angle (or stops, or spring) from the assessment it was
+//! computed for (its `orthoses`, as in the assessment schema), given separately or embedded in
+//! the result as `assessment`.
 
 use super::scene::*;
 use serde_json::{Map, Value};
@@ -77,13 +79,14 @@ fn object<'a>(v: &'a Value, field: &str) -> Result<&'a Map<String, Value>, Resul
     v.as_object().ok_or_else(|| err(field, "must be an object"))
 }
 
-/// Display names of the 15 leg groups of Table 2.1 (gait2392 grouping, `data/gait2392`),
-/// in order, by their result key without the side suffix.
+/// Display names of the 15 leg groups of Table 2.1 (gait2392 grouping, `data/gait2392`), in
+/// order, with their result keys (without the side suffix). Results are matched by the group
+/// number that starts the key.
 pub const LEG_GROUPS: [(&str, &str); 15] = [
     ("1_dorsiflexors", "Dorsiflexors"),
     ("2_gastrocnemius", "Gastrocnemius"),
     ("3_other_plantarflexors", "Other plantarflexors"),
-    ("4_hamstrings_biart", "Hamstrings"),
+    ("4_hamstrings", "Hamstrings"),
     ("5_glut_max23", "Gluteus max. 2, 3"),
     ("6_rect_fem", "Rectus femoris"),
     ("7_vasti", "Vasti"),
@@ -125,7 +128,7 @@ fn angle_meta(key: &str) -> (String, Option<Side>, Option<String>, Plane) {
             Plane::Sagittal,
         ),
         "pelvic_obliquity" => (
-            "Pelvic obliquity".into(),
+            "Pelvic obliquity (right up +)".into(),
             None,
             Some("pelvis".into()),
             Plane::Frontal,
@@ -189,42 +192,41 @@ fn activation_groups(acts: &Map<String, Value>) -> Result<Vec<ActivationGroup>, 
             None => g.midline = v,
         }
     };
-    // Leg groups first, in their table order, so that the chart always reads the same way.
-    for (key, label) in LEG_GROUPS {
-        for side in [Side::Right, Side::Left] {
-            let k = format!("{key}_{}", side.suffix());
-            if let Some(v) = acts.get(&k) {
-                let v = match v {
-                    Value::Null => None,
-                    v => Some(number(v, &format!("activations.{k}"))?),
-                };
-                put(key.to_owned(), label.to_owned(), Some(side), v);
+    // Leg groups first, in their table order (by group number, whatever follows it in the
+    // key), so that the chart always reads the same way.
+    let leg_number = |base: &str| -> Option<usize> {
+        let n: usize = base.split('_').next()?.parse().ok()?;
+        (1..=LEG_GROUPS.len()).contains(&n).then_some(n)
+    };
+    let value = |k: &str, v: &Value| match v {
+        Value::Null => Ok(None),
+        v => number(v, &format!("activations.{k}")).map(Some),
+    };
+    for n in 1..=LEG_GROUPS.len() {
+        for (k, v) in acts {
+            let (base, side) = split_side(k);
+            if side.is_some() && leg_number(base) == Some(n) {
+                put(
+                    format!("leg_{n}"),
+                    LEG_GROUPS[n - 1].1.to_owned(),
+                    side,
+                    value(k, v)?,
+                );
             }
         }
     }
     for (k, v) in acts {
         let (base, side) = split_side(k);
-        if LEG_GROUPS.iter().any(|(g, _)| *g == base) && side.is_some() {
+        if side.is_some() && leg_number(base).is_some() {
             continue;
         }
-        let v = match v {
-            Value::Null => None,
-            v => Some(number(v, &format!("activations.{k}"))?),
-        };
+        let v = value(k, v)?;
         if let Some(rest) = k.strip_prefix("trunk_right_") {
-            put(
-                format!("trunk_{rest}"),
-                humanize(&format!("trunk_{rest}")),
-                Some(Side::Right),
-                v,
-            );
+            let key = format!("trunk_{rest}");
+            put(key.clone(), humanize(&key), Some(Side::Right), v);
         } else if let Some(rest) = k.strip_prefix("trunk_left_") {
-            put(
-                format!("trunk_{rest}"),
-                humanize(&format!("trunk_{rest}")),
-                Some(Side::Left),
-                v,
-            );
+            let key = format!("trunk_{rest}");
+            put(key.clone(), humanize(&key), Some(Side::Left), v);
         } else {
             put(base.to_owned(), humanize(base), side, v);
         }
@@ -232,97 +234,46 @@ fn activation_groups(acts: &Map<String, Value>) -> Result<Vec<ActivationGroup>, 
     Ok(groups.into_iter().map(|(_, g)| g).collect())
 }
 
-/// The gait2392 skeleton between the points present.
+/// The gait2392 skeleton between the points present: pelvis triangle and lumbar link, HAT,
+/// and per leg thigh, shank, the hindfoot triangle ankle-heel-ball and the toes (or the foot
+/// triangle ankle-heel-toe when the ball is not given).
 fn default_segments(points: &BTreeMap<String, [f64; 3]>) -> Vec<Segment> {
-    let mut out = Vec::new();
-    let mut add = |name: &str, from: &str, to: &str, side: Option<Side>| {
-        if points.contains_key(from) && points.contains_key(to) {
-            out.push(Segment {
-                name: name.to_owned(),
-                from: from.to_owned(),
-                to: to.to_owned(),
-                side,
-            });
-        }
-    };
-    add("pelvis", "hip_r", "hip_l", None);
-    add("pelvis", "pelvis", "hip_r", None);
-    add("pelvis", "pelvis", "hip_l", None);
-    add("pelvis", "pelvis", "lumbar", None);
-    add("HAT", "lumbar", "head_top", None);
+    let mut links: Vec<(String, String, String, Option<Side>)> = vec![
+        ("pelvis".into(), "hip_r".into(), "hip_l".into(), None),
+        ("pelvis".into(), "pelvis".into(), "hip_r".into(), None),
+        ("pelvis".into(), "pelvis".into(), "hip_l".into(), None),
+        ("pelvis".into(), "pelvis".into(), "lumbar".into(), None),
+        ("HAT".into(), "lumbar".into(), "head_top".into(), None),
+    ];
     for side in [Side::Right, Side::Left] {
         let s = side.suffix();
-        add(
-            &format!("thigh_{s}"),
-            &format!("hip_{s}"),
-            &format!("knee_{s}"),
-            Some(side),
-        );
-        add(
-            &format!("shank_{s}"),
-            &format!("knee_{s}"),
-            &format!("ankle_{s}"),
-            Some(side),
-        );
-        add(
-            &format!("foot_{s}"),
-            &format!("ankle_{s}"),
-            &format!("heel_{s}"),
-            Some(side),
-        );
-        add(
-            &format!("foot_{s}"),
-            &format!("heel_{s}"),
-            &format!("toe_{s}"),
-            Some(side),
-        );
-        add(
-            &format!("foot_{s}"),
-            &format!("toe_{s}"),
-            &format!("ankle_{s}"),
-            Some(side),
-        );
+        let n = |b: &str| format!("{b}_{s}");
+        let mut leg = vec![
+            ("thigh", "hip", "knee"),
+            ("shank", "knee", "ankle"),
+            ("foot", "ankle", "heel"),
+        ];
+        if points.contains_key(&n("mtp")) {
+            leg.extend([
+                ("foot", "heel", "mtp"),
+                ("foot", "mtp", "ankle"),
+                ("toes", "mtp", "toe"),
+            ]);
+        } else {
+            leg.extend([("foot", "heel", "toe"), ("foot", "toe", "ankle")]);
+        }
+        for (name, from, to) in leg {
+            links.push((n(name), n(from), n(to), Some(side)));
+        }
     }
-    out
-}
-
-fn segments(v: &Value, points: &BTreeMap<String, [f64; 3]>) -> Result<Vec<Segment>, ResultError> {
-    let field = "geometry.segments";
-    let arr = v
-        .as_array()
-        .ok_or_else(|| err(field, "must be an array of {name, from, to}"))?;
-    arr.iter()
-        .enumerate()
-        .map(|(i, s)| {
-            let f = format!("{field}[{i}]");
-            let get = |k: &str| {
-                s.get(k)
-                    .and_then(Value::as_str)
-                    .map(str::to_owned)
-                    .ok_or_else(|| err(format!("{f}.{k}"), "must be a point name"))
-            };
-            let (from, to) = (get("from")?, get("to")?);
-            for (k, p) in [("from", &from), ("to", &to)] {
-                if !points.contains_key(p) {
-                    return Err(err(format!("{f}.{k}"), format!("unknown point '{p}'")));
-                }
-            }
-            let name = s
-                .get("name")
-                .and_then(Value::as_str)
-                .map(str::to_owned)
-                .unwrap_or_else(|| format!("{from}-{to}"));
-            let side = match s.get("side").and_then(Value::as_str) {
-                Some("r" | "right") => Some(Side::Right),
-                Some("l" | "left") => Some(Side::Left),
-                _ => split_side(&name).1,
-            };
-            Ok(Segment {
-                name,
-                from,
-                to,
-                side,
-            })
+    links
+        .into_iter()
+        .filter(|(_, a, b, _)| points.contains_key(a) && points.contains_key(b))
+        .map(|(name, from, to, side)| Segment {
+            name,
+            from,
+            to,
+            side,
         })
         .collect()
 }
@@ -398,53 +349,108 @@ pub fn scene_from_result(
     };
     let geometry = result
         .get("geometry")
+        .filter(|g| !g.is_null())
         .ok_or_else(|| err("geometry", "the result has no geometry section to draw"))?;
-    let mut points = BTreeMap::new();
-    for (name, p) in object(
-        geometry.get("points_m").unwrap_or(&Value::Null),
-        "geometry.points_m",
-    )? {
-        points.insert(name.clone(), vec3(p, &format!("geometry.points_m.{name}"))?);
-    }
-    let segments = match geometry.get("segments") {
-        None | Some(Value::Null) => default_segments(&points),
-        Some(v) => segments(v, &points)?,
-    };
     let assessment = assessment.or_else(|| result.get("assessment"));
-    let lift = |s: &str| -> Result<f64, ResultError> {
-        match assessment
-            .and_then(|a| a.get("heel_lift_mm"))
-            .and_then(|h| h.get(s))
-        {
-            None | Some(Value::Null) => Ok(0.0),
-            Some(v) => number(v, &format!("assessment.heel_lift_mm.{s}")),
+
+    // Named points: pelvis, lumbar and head top, and per side the joint centres and foot
+    // landmarks, suffixed `_r` / `_l` as in gait2392.
+    let mut points = BTreeMap::new();
+    for name in ["pelvis", "lumbar", "head_top"] {
+        if let Some(p) = geometry.get(name).filter(|p| !p.is_null()) {
+            points.insert(name.to_owned(), vec3(p, &format!("geometry.{name}"))?);
         }
-    };
-    let feet_v = geometry.get("feet");
-    let foot = |short: &str, long: &str| -> Result<Foot, ResultError> {
-        let f = feet_v.and_then(|f| f.get(short));
-        let base = format!("geometry.feet.{short}");
-        Ok(Foot {
-            sole: polygon(f.and_then(|f| f.get("sole_m")), &format!("{base}.sole_m"))?,
-            contacts: polygon(
-                f.and_then(|f| f.get("contacts_m")),
-                &format!("{base}.contacts_m"),
-            )?,
-            support: polygon(
-                f.and_then(|f| f.get("support_m")),
-                &format!("{base}.support_m"),
-            )?,
-            heel_lift_mm: lift(long)?,
-        })
-    };
-    let feet = Sided {
-        right: foot("r", "right")?,
-        left: foot("l", "left")?,
-    };
-    let base_of_support = polygon(
-        geometry.get("base_of_support_m"),
-        "geometry.base_of_support_m",
-    )?;
+    }
+    let mut feet = Sided::<Foot>::default();
+    let mut orthoses = Sided::<Option<Orthosis>>::default();
+    for side in [Side::Right, Side::Left] {
+        let sfx = side.suffix();
+        let long = side_name(side);
+        let base = format!("geometry.{sfx}");
+        let g = geometry
+            .get(sfx)
+            .filter(|g| !g.is_null())
+            .ok_or_else(|| err(base.clone(), "missing: the geometry of this side"))?;
+        for name in ["hip", "knee", "ankle", "heel", "mtp", "toe"] {
+            if let Some(p) = g.get(name).filter(|p| !p.is_null()) {
+                points.insert(format!("{name}_{sfx}"), vec3(p, &format!("{base}.{name}"))?);
+            }
+        }
+        let contacts = match g.get("contact_points") {
+            None | Some(Value::Null) => Vec::new(),
+            Some(Value::Array(cs)) => cs
+                .iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    vec3(
+                        c.get("position_m").unwrap_or(&Value::Null),
+                        &format!("{base}.contact_points[{i}].position_m"),
+                    )
+                })
+                .collect::<Result<_, _>>()?,
+            Some(_) => return Err(err(format!("{base}.contact_points"), "must be an array")),
+        };
+        let heel_lift_mm = match g.get("heel_lift_mm") {
+            Some(v) if !v.is_null() => number(v, &format!("{base}.heel_lift_mm"))?,
+            _ => match assessment
+                .and_then(|a| a.get("heel_lift_mm"))
+                .and_then(|h| h.get(long))
+            {
+                None | Some(Value::Null) => 0.0,
+                Some(v) => number(v, &format!("assessment.heel_lift_mm.{long}"))?,
+            },
+        };
+        let foot = Foot {
+            sole: polygon(g.get("sole_outline"), &format!("{base}.sole_outline"))?,
+            contacts,
+            support: polygon(g.get("support_surface"), &format!("{base}.support_surface"))?,
+            heel_lift_mm,
+        };
+        // The orthosis: its kind and moment from the result, its settings from the assessment.
+        let set = match assessment
+            .and_then(|a| a.get("orthoses"))
+            .and_then(|o| o.get(long))
+            .filter(|v| !v.is_null())
+        {
+            Some(v) => orthosis(v, &format!("assessment.orthoses.{long}"))?,
+            None => None,
+        };
+        let drawn = match g.get("orthosis").filter(|o| !o.is_null()) {
+            Some(o) => {
+                let kind_of = |v: &Value| orthosis(v, &format!("{base}.orthosis"));
+                match kind_of(o)? {
+                    None => None,
+                    Some(mut from_result) => {
+                        if let Some(s) = set.filter(|s| s.kind == from_result.kind) {
+                            from_result.angle_deg = s.angle_deg;
+                            from_result.detail = s.detail;
+                        }
+                        if let Some(m) = o.get("moment_nm").and_then(Value::as_f64) {
+                            let moment = format!("moment {:.1} N m", m).replace('-', "\u{2212}");
+                            from_result.detail = Some(match from_result.detail {
+                                Some(d) => format!("{d}; {moment}"),
+                                None => moment,
+                            });
+                        }
+                        Some(from_result)
+                    }
+                }
+            }
+            None => set,
+        };
+        match side {
+            Side::Right => {
+                feet.right = foot;
+                orthoses.right = drawn;
+            }
+            Side::Left => {
+                feet.left = foot;
+                orthoses.left = drawn;
+            }
+        }
+    }
+    let segments = default_segments(&points);
+    let base_of_support = polygon(geometry.get("base_of_support"), "geometry.base_of_support")?;
 
     let mut grf = Sided::default();
     if let Some(g) = result.get("ground_reaction").filter(|g| !g.is_null()) {
@@ -461,18 +467,6 @@ pub fn scene_from_result(
                         &format!("{base}.force_n"),
                     )?,
                 });
-            }
-        }
-    }
-
-    let mut orthoses = Sided::default();
-    if let Some(o) = assessment
-        .and_then(|a| a.get("orthoses"))
-        .filter(|o| !o.is_null())
-    {
-        for (long, slot) in [("right", &mut orthoses.right), ("left", &mut orthoses.left)] {
-            if let Some(v) = o.get(long).filter(|v| !v.is_null()) {
-                *slot = orthosis(v, &format!("assessment.orthoses.{long}"))?;
             }
         }
     }
@@ -501,7 +495,7 @@ pub fn scene_from_result(
                 "Knee flexion",
                 "Hip flexion",
                 "Pelvic tilt (anterior +)",
-                "Pelvic obliquity",
+                "Pelvic obliquity (right up +)",
                 "Trunk inclination (forward +)",
             ]
             .iter()
