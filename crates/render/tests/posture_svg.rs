@@ -399,15 +399,31 @@ fn callouts_point_at_their_joints_without_overlapping() {
                 .children()
                 .filter(|n| n.tag_name().name() == "text")
                 .collect();
-            assert_eq!(texts[0].text(), Some(label));
+            let label_lines: Vec<&str> = texts
+                .iter()
+                .filter(|t| has_class(t, "callout-label"))
+                .map(|t| t.text().unwrap())
+                .collect();
+            assert_eq!(label_lines.join(" "), label);
             // Bilateral angles show both sides, right first.
-            let values: Vec<&str> = texts[1..].iter().map(|t| t.text().unwrap()).collect();
+            let values: Vec<&str> = texts
+                .iter()
+                .filter(|t| has_class(t, "callout-value"))
+                .map(|t| t.text().unwrap())
+                .collect();
             if a.side.is_some() {
                 assert_eq!(values.len(), 2, "{label}");
                 assert!(values[0].starts_with("R ") && values[1].starts_with("L "));
+            } else {
+                assert_eq!(values.len(), 1, "{label}");
             }
-            let y = attr(texts[0], "y");
-            boxes.push((y - 11.0, y + 16.0));
+            // Text block from the first line's cap height to the last baseline.
+            let ys: Vec<f64> = texts.iter().map(|t| attr(*t, "y")).collect();
+            let (y0, y1) = (
+                ys.iter().copied().fold(f64::INFINITY, f64::min),
+                ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            );
+            boxes.push((y0 - 9.0, y1 + 3.0));
         }
         boxes.sort_by(|a, b| a.0.total_cmp(&b.0));
         assert!(

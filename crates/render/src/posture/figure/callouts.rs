@@ -10,6 +10,32 @@ pub(super) struct Callout {
 }
 
 pub(super) const CALLOUT_FONT: f64 = 11.0;
+const LINE: f64 = 13.0;
+/// Labels wider than this are broken before their parenthesis ("Pelvic tilt" / "(anterior +)").
+const LABEL_WIDTH: f64 = 115.0;
+
+/// The label's lines.
+fn label_lines(label: &str) -> Vec<&str> {
+    match label.find(" (") {
+        Some(i) if text_width(label, CALLOUT_FONT) > LABEL_WIDTH => {
+            vec![&label[..i], &label[i + 1..]]
+        }
+        _ => vec![label],
+    }
+}
+
+/// Height of a callout block, px.
+fn block_height(c: &Callout) -> f64 {
+    LINE * (label_lines(&c.label).len() + 1) as f64
+}
+
+/// Draws text with a white outline under it, so that it stays legible over lines.
+pub(super) fn halo(el: El) -> El {
+    el.a("stroke", "#ffffff")
+        .a("stroke-width", 3.0)
+        .a("stroke-linejoin", "round")
+        .a("paint-order", "stroke")
+}
 
 pub(super) fn plane_of(kind: ViewKind) -> Option<crate::posture::Plane> {
     match kind {
@@ -66,7 +92,10 @@ pub(super) fn callout_width(callouts: &[Callout]) -> f64 {
                 .iter()
                 .map(|(t, _)| text_width(t, CALLOUT_FONT) + 12.0)
                 .sum();
-            text_width(&c.label, CALLOUT_FONT).max(values)
+            label_lines(&c.label)
+                .iter()
+                .map(|l| text_width(l, CALLOUT_FONT))
+                .fold(values, f64::max)
         })
         .fold(0.0, f64::max)
 }
@@ -89,20 +118,22 @@ pub(super) fn draw_callouts(svg: &mut Svg, scene: &PostureScene, view: &View, fl
         .fold(f64::NEG_INFINITY, f64::max);
     let col_x = (body_right + 28.0).min(view.area.right() - 4.0 - width);
     callouts.sort_by(|a, b| view.px(a.anchor).1.total_cmp(&view.px(b.anchor).1));
-    let h = 30.0;
-    let mut ys: Vec<f64> = callouts.iter().map(|c| view.px(c.anchor).1).collect();
-    for i in 1..ys.len() {
-        ys[i] = ys[i].max(ys[i - 1] + h);
+    // Block tops: each at its joint's height, pushed down past the one above, then up so that
+    // the lowest stays above the floor.
+    let gap = 5.0;
+    let heights: Vec<f64> = callouts.iter().map(block_height).collect();
+    let mut tops: Vec<f64> = callouts.iter().map(|c| view.px(c.anchor).1 - 6.0).collect();
+    for i in 1..tops.len() {
+        tops[i] = tops[i].max(tops[i - 1] + heights[i - 1] + gap);
     }
-    let bottom = floor_y - 24.0;
-    if let Some(last) = ys.last_mut() {
-        *last = last.min(bottom);
+    if let (Some(last), Some(h)) = (tops.last_mut(), heights.last()) {
+        *last = last.min(floor_y - 8.0 - h);
     }
-    for i in (0..ys.len().saturating_sub(1)).rev() {
-        ys[i] = ys[i].min(ys[i + 1] - h);
+    for i in (0..tops.len().saturating_sub(1)).rev() {
+        tops[i] = tops[i].min(tops[i + 1] - heights[i] - gap);
     }
     svg.start(El::new("g").a("class", "callouts"));
-    for (c, y) in callouts.iter().zip(ys) {
+    for (c, top) in callouts.iter().zip(tops) {
         svg.start(
             El::new("g")
                 .a("class", "callout")
@@ -110,25 +141,30 @@ pub(super) fn draw_callouts(svg: &mut Svg, scene: &PostureScene, view: &View, fl
         );
         let (ax, ay) = view.px(c.anchor);
         svg.empty(
-            line(ax + 6.0, ay, col_x - 5.0, y + 2.0)
+            line(ax + 6.0, ay, col_x - 5.0, top + 6.0)
                 .a("stroke", "#8a8a8a")
                 .a("stroke-width", 0.9),
         );
-        svg.text_el(
-            El::new("text")
-                .a("x", col_x)
-                .a("y", y - 2.0)
-                .a("font-size", font)
-                .a("fill", "#222222"),
-            &c.label,
-        );
+        let lines = label_lines(&c.label);
+        for (k, l) in lines.iter().enumerate() {
+            svg.text_el(
+                halo(El::new("text"))
+                    .a("class", "callout-label")
+                    .a("x", col_x)
+                    .a("y", top + 10.0 + LINE * k as f64)
+                    .a("font-size", font)
+                    .a("fill", "#222222"),
+                l,
+            );
+        }
+        let vy = top + 10.0 + LINE * lines.len() as f64;
         let mut x = col_x;
         for (t, colour) in &c.values {
             svg.text_el(
-                El::new("text")
+                halo(El::new("text"))
                     .a("class", "callout-value")
                     .a("x", x)
-                    .a("y", y + 11.5)
+                    .a("y", vy)
                     .a("font-size", font)
                     .a("font-weight", "bold")
                     .a("fill", *colour),

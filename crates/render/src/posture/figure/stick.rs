@@ -297,7 +297,7 @@ pub(super) fn draw_stick_view(svg: &mut Svg, scene: &PostureScene, view: &View, 
             let pct = 100.0 * g.force_n[1] / scene.body_weight_n;
             let dx = if side == Side::Right { -6.0 } else { 6.0 };
             svg.text_el(
-                El::new("text")
+                halo(El::new("text"))
                     .a("class", "grf-label")
                     .a("x", to.0 + dx)
                     .a("y", to.1 - 6.0)
@@ -348,7 +348,7 @@ pub(super) fn draw_lift_labels(svg: &mut Svg, scene: &PostureScene, view: &View,
     }
     for (text, x) in items {
         svg.text_el(
-            El::new("text")
+            halo(El::new("text"))
                 .a("class", "lift-label")
                 .a("x", x)
                 .a("y", floor_y + 17.5)
