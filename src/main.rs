@@ -182,7 +182,7 @@ fn solve(cfg: &Config, args: SolveArgs) -> Result<(), String> {
     eprintln!("solved in {:.3} s", started.elapsed().as_secs_f64());
     if let Some(path) = &args.svg {
         let svg = model
-            .figure_svg(&result)
+            .figure_svg(&input, &result)
             .ok_or_else(|| format!("model '{}' draws no figure", model.kind()))?;
         std::fs::write(path, svg).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }

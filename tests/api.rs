@@ -1062,3 +1062,72 @@ fn server_sent_events_stream_progress_and_final_state() {
         "{handle:?}"
     );
 }
+
+#[test]
+fn posture_job_from_assessment_with_orthosis_override() {
+    let s = Server::start();
+    let t = &s.admin;
+    assert!(
+        s.get("/api/v1/models", t)
+            .json()
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m["kind"] == "posture" && m["artifacts"][0] == "posture.mot")
+    );
+    let pid = s.patient(t, "POST-1");
+    let aid = s
+        .post(
+            &format!("/api/v1/patients/{pid}/assessments"),
+            t,
+            &json!({"data": assessment()}),
+        )
+        .json()["id"]
+        .as_i64()
+        .unwrap();
+    let afo = json!({"orthoses": {"right": {"type": "rigid_afo", "angle_deg": 5}}});
+    let j = submit(
+        &s,
+        json!({"kind": "posture", "assessment_id": aid, "overrides": afo}),
+    );
+    assert_eq!(j["input"]["orthoses"]["right"]["angle_deg"], 5);
+    assert_eq!(j["input"]["anthropometry"]["mass_kg"], 72.0);
+    let done = s.wait_job(t, j["id"].as_i64().unwrap(), Duration::from_secs(180));
+    assert_eq!(done["status"], "succeeded", "{}", done["reason"]);
+    let r = &done["result"];
+    assert!(
+        matches!(r["status"].as_str(), Some("optimal" | "acceptable")),
+        "{}",
+        r["status"]
+    );
+    // With the right ankle held at 5 deg dorsiflexion by the AFO, the result says so.
+    let ank = r["clinical_angles_deg"]["ankle_dorsiflexion_r"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (ank - 5.0).abs() < 0.5,
+        "right ankle {ank} deg under a 5 deg rigid AFO"
+    );
+    assert!(done["progress"]["iteration"].as_u64().unwrap() > 0);
+    let fig = s.get(&format!("/api/v1/jobs/{}/figure.svg", done["id"]), t);
+    assert_eq!(fig.status, 200, "{}", fig.text);
+    assert!(fig.text.contains("<svg"));
+    let mot = s.get(&format!("/api/v1/jobs/{}/posture.mot", done["id"]), t);
+    assert_eq!(mot.status, 200);
+    assert!(
+        mot.text.contains("inDegrees=yes") && mot.text.contains("knee_angle_r"),
+        "{}",
+        &mot.text[..200.min(mot.text.len())]
+    );
+    // Overrides are validated by the assessment schema after the merge; options by the model.
+    let r = s.post("/api/v1/jobs", t, &json!({"kind": "posture", "assessment_id": aid, "overrides": {"anthropometry": {"mass_kg": 500}}}));
+    assert_eq!(r.status, 422);
+    assert_eq!(r.error().1.as_deref(), Some("input.anthropometry.mass_kg"));
+    let r = s.post(
+        "/api/v1/jobs",
+        t,
+        &json!({"kind": "posture", "assessment_id": aid, "options": {"starts": 0}}),
+    );
+    assert_eq!(r.status, 422);
+    assert_eq!(r.error().1.as_deref(), Some("options.starts"));
+}

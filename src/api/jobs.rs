@@ -518,7 +518,8 @@ pub async fn job_figure(
         .registry()
         .get(&job.kind)
         .ok_or(Error::NotFound("model"))?;
-    let svg = tokio::task::spawn_blocking(move || model.figure_svg(&result))
+    let input = job.input;
+    let svg = tokio::task::spawn_blocking(move || model.figure_svg(&input, &result))
         .await
         .map_err(|_| Error::Internal("figure drawing crashed".into()))?
         .ok_or(Error::NotFound("figure"))?;
@@ -548,7 +549,8 @@ pub async fn job_artifact(
         .iter()
         .find(|a| a.name == name)
         .ok_or(Error::NotFound("artifact"))?;
-    let body = tokio::task::spawn_blocking(move || model.artifact(spec.name, &result))
+    let input = job.input;
+    let body = tokio::task::spawn_blocking(move || model.artifact(spec.name, &input, &result))
         .await
         .map_err(|_| Error::Internal("artifact writer crashed".into()))?
         .ok_or(Error::NotFound("artifact"))?;

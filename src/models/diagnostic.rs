@@ -101,7 +101,7 @@ impl Model for Diagnostic {
         }
     }
 
-    fn figure_svg(&self, result: &Value) -> Option<String> {
+    fn figure_svg(&self, _input: &Value, result: &Value) -> Option<String> {
         let steps = result.get("steps_done")?.as_u64()?;
         Some(format!(
             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"240\" height=\"40\" viewBox=\"0 0 240 40\">\
@@ -116,7 +116,7 @@ impl Model for Diagnostic {
         }]
     }
 
-    fn artifact(&self, name: &str, result: &Value) -> Option<Vec<u8>> {
+    fn artifact(&self, name: &str, _input: &Value, result: &Value) -> Option<Vec<u8>> {
         if name != "trace.csv" {
             return None;
         }

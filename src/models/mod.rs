@@ -9,6 +9,7 @@
 pub mod assessment;
 pub mod control;
 pub mod diagnostic;
+pub mod posture;
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -87,7 +88,8 @@ pub trait Model: Send + Sync + 'static {
     fn run(&self, input: &Value, options: &Value, ctl: &JobControl) -> Result<Outcome, RunError>;
 
     /// The figure of a finished result (`GET /jobs/{id}/figure.svg`, `motus solve --svg`).
-    fn figure_svg(&self, _result: &Value) -> Option<String> {
+    /// `input` is the model input the result was solved from (e.g. to draw the orthoses).
+    fn figure_svg(&self, _input: &Value, _result: &Value) -> Option<String> {
         None
     }
 
@@ -97,7 +99,7 @@ pub trait Model: Send + Sync + 'static {
     }
 
     /// The body of the artifact `name` (one of [`Model::artifacts`]) for a result.
-    fn artifact(&self, _name: &str, _result: &Value) -> Option<Vec<u8>> {
+    fn artifact(&self, _name: &str, _input: &Value, _result: &Value) -> Option<Vec<u8>> {
         None
     }
 }
@@ -111,8 +113,9 @@ pub struct Registry {
 impl Registry {
     /// The production models. Adding a model is one `register` line here.
     pub fn builtin() -> Self {
-        // One line per model, e.g.: r.register(motus_posture::service::PostureModel::default());
-        Registry::default()
+        let mut r = Registry::default();
+        r.register(posture::Posture);
+        r
     }
 
     /// The production models plus the `diagnostic` workload (a sleeping, progress-reporting,

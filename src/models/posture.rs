@@ -1,0 +1,149 @@
+//! `posture`: the 3D standing posture of an assessment (crate `motus-posture`, Paper 1).
+//!
+//! Glue only: the input is an assessment (validated by `motus_posture::Assessment`), the options
+//! map onto `motus_posture::SolveOptions`, solver iterations become job progress, the result's
+//! `status` decides the job's outcome, and the figure and `.mot` file come from `motus-render`
+//! and `motus_posture::mot`.
+
+use serde::Deserialize;
+use serde_json::Value;
+
+use super::{
+    ArtifactSpec, FieldError, JobControl, Model, Outcome, RunError, StopReason, parse_field,
+};
+use motus_posture::{Assessment, Control, PostureResult, SolveOptions};
+
+pub struct Posture;
+
+/// Job options of `posture`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Options {
+    /// Number of starting postures (multistart), 1 to 256 (default 1).
+    #[serde(default)]
+    starts: Option<u32>,
+    /// Weight of the passive-discomfort term (sect. 2.5.1), 0 to 100 (default 0).
+    #[serde(default)]
+    discomfort_weight: Option<f64>,
+    /// Required margin of the centre of mass inside the base of support, 0 to 0.02 m
+    /// (default 0.01).
+    #[serde(default)]
+    bos_margin_m: Option<f64>,
+}
+
+fn options(v: &Value) -> Result<SolveOptions, FieldError> {
+    let o: Options = parse_field(v).map_err(|e| e.prefixed("options"))?;
+    let mut s = SolveOptions::default();
+    if let Some(n) = o.starts {
+        if !(1..=256).contains(&n) {
+            return Err(FieldError::new(
+                "options.starts",
+                format!("must be between 1 and 256, got {n}"),
+            ));
+        }
+        s.starts = n as usize;
+    }
+    if let Some(w) = o.discomfort_weight {
+        if !(0.0..=100.0).contains(&w) {
+            return Err(FieldError::new(
+                "options.discomfort_weight",
+                format!("must be between 0 and 100, got {w}"),
+            ));
+        }
+        s.discomfort_weight = w;
+    }
+    if let Some(m) = o.bos_margin_m {
+        if !(0.0..=0.02).contains(&m) {
+            return Err(FieldError::new(
+                "options.bos_margin_m",
+                format!("must be between 0 and 0.02 m, got {m}"),
+            ));
+        }
+        s.bos_margin_m = m;
+    }
+    Ok(s)
+}
+
+fn assessment(v: &Value) -> Result<Assessment, FieldError> {
+    let a: Assessment = parse_field(v)?;
+    a.validate()
+        .map_err(|e| FieldError::new(e.field, e.message))?;
+    Ok(a)
+}
+
+impl Model for Posture {
+    fn kind(&self) -> &'static str {
+        "posture"
+    }
+
+    fn description(&self) -> &'static str {
+        "3D standing posture of an assessment: 21 dof, 30 muscle groups, least squared activation"
+    }
+
+    fn validate(&self, input: &Value, opts: &Value) -> Result<(), FieldError> {
+        assessment(input)?;
+        options(opts)?;
+        Ok(())
+    }
+
+    fn run(&self, input: &Value, opts: &Value, ctl: &JobControl) -> Result<Outcome, RunError> {
+        let a = assessment(input).map_err(|e| RunError::Failed(e.to_string()))?;
+        let o = options(opts).map_err(|e| RunError::Failed(e.to_string()))?;
+        let mut report = |it: &motus_nlp::Iteration| {
+            ctl.report(
+                it.iteration as u64,
+                Some(it.objective),
+                Some(it.primal_infeasibility),
+            );
+        };
+        let mut control = Control {
+            cancel: Some(ctl.cancel_flag()),
+            time_limit: Some(ctl.remaining()),
+            progress: Some(&mut report),
+        };
+        let r = motus_posture::solve(&a, &o, &mut control)
+            .map_err(|e| RunError::Failed(e.to_string()))?;
+        let status = r.status.clone();
+        let reason = r.reason.clone();
+        let result = serde_json::to_value(&r).map_err(|e| RunError::Failed(e.to_string()))?;
+        match status.as_str() {
+            "optimal" | "acceptable" => Ok(Outcome::Succeeded { result }),
+            "infeasible" => Ok(Outcome::Infeasible {
+                result,
+                reason: reason.unwrap_or_else(|| "no posture satisfies the constraints".into()),
+            }),
+            "cancelled" => Err(RunError::Stopped(StopReason::Cancelled)),
+            "time_limit" => Err(RunError::Stopped(StopReason::TimeLimit)),
+            other => Err(RunError::Failed(match reason {
+                Some(r) => format!("solver stopped ({other}): {r}"),
+                None => format!("solver stopped ({other})"),
+            })),
+        }
+    }
+
+    fn figure_svg(&self, input: &Value, result: &Value) -> Option<String> {
+        match motus_render::posture::posture_svg_from_result(result, Some(input)) {
+            Ok(svg) => Some(svg),
+            Err(e) => {
+                // Field path and message only: no values.
+                tracing::warn!(field = %e.field, error = %e.message, "posture figure not drawn");
+                None
+            }
+        }
+    }
+
+    fn artifacts(&self) -> &'static [ArtifactSpec] {
+        &[ArtifactSpec {
+            name: "posture.mot",
+            content_type: "text/plain; charset=utf-8",
+        }]
+    }
+
+    fn artifact(&self, name: &str, _input: &Value, result: &Value) -> Option<Vec<u8>> {
+        if name != "posture.mot" {
+            return None;
+        }
+        let r: PostureResult = serde_json::from_value(result.clone()).ok()?;
+        Some(motus_posture::mot::to_mot(&r, "motus posture").into_bytes())
+    }
+}
