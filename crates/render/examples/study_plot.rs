@@ -86,6 +86,47 @@ fn main() -> std::io::Result<()> {
         )],
     };
     std::fs::write(format!("{base}_two_variable.svg"), plot2.to_svg())?;
-    eprintln!("wrote {base}_afo.svg and {base}_two_variable.svg");
+    // The service's one-variable layout: joint angles (both sides), segment angles, activation.
+    let xs: Vec<f64> = (0..41).map(|i| -10.0 + 0.625 * f64::from(i)).collect();
+    let series = |name: &str, f: &dyn Fn(f64) -> f64| Series {
+        name: name.to_owned(),
+        points: xs.iter().map(|&a| (a, Some(f(a)))).collect(),
+    };
+    let plot3 = LinePlot {
+        title: "Study: orthoses.right.angle_deg".to_owned(),
+        subtitle: Some("41 points".to_owned()),
+        x_label: "Right orthosis angle (deg)".to_owned(),
+        panels: vec![
+            Panel {
+                y_label: "Joint angle (deg)".to_owned(),
+                series: vec![
+                    series("Knee flexion R", &|a| 3.0 + 0.8 * (a + 10.0)),
+                    series("Knee flexion L", &|a| 3.0 + 0.3 * (a + 10.0)),
+                    series("Hip flexion R", &|a| 2.0 + 0.4 * (a + 10.0)),
+                    series("Hip flexion L", &|a| 2.5 + 0.2 * (a + 10.0)),
+                    series("Ankle dorsiflexion R", &|a| a),
+                    series("Ankle dorsiflexion L", &|a| 2.0 + 0.1 * a),
+                ],
+            },
+            Panel {
+                y_label: "Segment angle (deg)".to_owned(),
+                series: vec![
+                    series("Pelvic tilt", &|a| 10.0 + 0.1 * a),
+                    series("Pelvic obliquity", &|a| 0.05 * a),
+                    series("Trunk inclination", &|a| 3.0 - 0.05 * a),
+                    series("Shank to vertical R", &|a| 2.0 + 0.7 * a),
+                    series("Shank to vertical L", &|a| 2.0 + 0.2 * a),
+                ],
+            },
+            Panel {
+                y_label: "Total activation (sum, 0-1 each)".to_owned(),
+                series: vec![series("Total activation", &|a| {
+                    0.2 + 0.002 * (a - 3.0).powi(2)
+                })],
+            },
+        ],
+    };
+    std::fs::write(format!("{base}_panels.svg"), plot3.to_svg())?;
+    eprintln!("wrote {base}_afo.svg, {base}_two_variable.svg and {base}_panels.svg");
     Ok(())
 }

@@ -149,11 +149,51 @@ const MARKERS: [Marker; 4] = [
     Marker::Diamond,
 ];
 
-fn style(i: usize) -> (&'static str, Marker) {
-    (COLOURS[i % COLOURS.len()], MARKERS[i % MARKERS.len()])
+/// How one series is drawn.
+#[derive(Clone, Copy)]
+struct Style {
+    colour: &'static str,
+    marker: Marker,
+    /// Left-side member of a right/left pair: dashed line, hollow markers.
+    dashed: bool,
 }
 
-fn marker_el(m: Marker, x: f64, y: f64, colour: &str) -> El {
+/// The styles of a panel's series. Series named `<name> R` and `<name> L` (both sides of one
+/// clinical angle) share colour and marker, the left one dashed with hollow markers, so that a
+/// pair reads as one quantity; other series get the next colour and marker.
+fn panel_styles(series: &[Series]) -> Vec<Style> {
+    let mut bases: Vec<String> = Vec::new();
+    series
+        .iter()
+        .map(|s| {
+            let (base, left) = match (s.name.strip_suffix(" R"), s.name.strip_suffix(" L")) {
+                (Some(b), _) => (b.to_owned(), false),
+                (_, Some(b)) => (b.to_owned(), true),
+                _ => (s.name.clone(), false),
+            };
+            let paired = left
+                || series
+                    .iter()
+                    .any(|o| o.name == format!("{base} L") && s.name == format!("{base} R"));
+            let key = if paired { base } else { s.name.clone() };
+            let i = match bases.iter().position(|b| *b == key) {
+                Some(i) => i,
+                None => {
+                    bases.push(key);
+                    bases.len() - 1
+                }
+            };
+            Style {
+                colour: COLOURS[i % COLOURS.len()],
+                marker: MARKERS[i % MARKERS.len()],
+                dashed: left,
+            }
+        })
+        .collect()
+}
+
+fn marker_el(m: Marker, x: f64, y: f64, style: Style) -> El {
+    let colour = style.colour;
     let r = 3.6;
     match m {
         Marker::Circle => El::new("circle").a("cx", x).a("cy", y).a("r", r),
@@ -181,9 +221,9 @@ fn marker_el(m: Marker, x: f64, y: f64, colour: &str) -> El {
         ),
     }
     .a("class", "marker")
-    .a("fill", colour)
-    .a("stroke", "#ffffff")
-    .a("stroke-width", 0.8)
+    .a("fill", if style.dashed { "#ffffff" } else { colour })
+    .a("stroke", if style.dashed { colour } else { "#ffffff" })
+    .a("stroke-width", if style.dashed { 1.4 } else { 0.8 })
 }
 
 const WIDTH: f64 = 1000.0;
@@ -289,7 +329,6 @@ impl LinePlot {
         };
 
         let n = self.panels.len();
-        let mut colour_index = 0usize;
         for (pi, panel) in self.panels.iter().enumerate() {
             let top = TOP + pi as f64 * (PANEL_HEIGHT + PANEL_GAP);
             let bottom = top + PANEL_HEIGHT;
@@ -359,13 +398,13 @@ impl LinePlot {
                 );
             }
 
-            // (x, series style index) of every point without a value.
+            // (x, series index) of every point without a value.
             let mut missing: Vec<(f64, usize)> = Vec::new();
-            let mut legend: Vec<(String, usize)> = Vec::new();
+            let mut legend: Vec<(String, Style)> = Vec::new();
+            let styles = panel_styles(&panel.series);
             for (si, s) in panel.series.iter().enumerate() {
-                let style_i = colour_index;
-                colour_index += 1;
-                let (colour, marker) = style(style_i);
+                let style = styles[si];
+                let colour = style.colour;
                 let mut pts: Vec<(f64, Option<f64>)> = s
                     .points
                     .iter()
@@ -389,7 +428,7 @@ impl LinePlot {
                             .expect("runs is never empty")
                             .push((xmap.map(*x), ymap.map(*y))),
                         None => {
-                            missing.push((*x, style_i));
+                            missing.push((*x, si));
                             runs.push(Vec::new());
                         }
                     }
@@ -402,12 +441,13 @@ impl LinePlot {
                             .a("fill", "none")
                             .a("stroke", colour)
                             .a("stroke-width", 2.0)
+                            .a_opt("stroke-dasharray", style.dashed.then_some("6 3"))
                             .a("stroke-linejoin", "round"),
                     );
                 }
                 for (x, y) in &pts {
                     if let Some(y) = y {
-                        svg.start(marker_el(marker, xmap.map(*x), ymap.map(*y), colour));
+                        svg.start(marker_el(style.marker, xmap.map(*x), ymap.map(*y), style));
                         svg.text_el(
                             El::new("title"),
                             &format!("{}: {} at {}", s.name, short_number(*y), short_number(*x)),
@@ -416,9 +456,9 @@ impl LinePlot {
                     }
                 }
                 svg.end();
-                legend.push((s.name.clone(), style_i));
+                legend.push((s.name.clone(), style));
             }
-            draw_missing(&mut svg, &xmap, bottom, &missing, panel.series.len());
+            draw_missing(&mut svg, &xmap, bottom, &missing, &styles);
             draw_legend(&mut svg, top, &legend, !missing.is_empty());
             svg.end();
         }
@@ -452,7 +492,7 @@ fn draw_missing(
     xmap: &Linear,
     bottom: f64,
     missing: &[(f64, usize)],
-    n_series: usize,
+    styles: &[Style],
 ) {
     let mut xs: Vec<f64> = missing.iter().map(|(x, _)| *x).collect();
     xs.sort_by(f64::total_cmp);
@@ -465,10 +505,10 @@ fn draw_missing(
             .collect();
         at.sort_unstable();
         at.dedup();
-        let crosses: Vec<&str> = if at.len() == n_series {
+        let crosses: Vec<&str> = if at.len() == styles.len() {
             vec!["#777777"]
         } else {
-            at.iter().map(|i| style(*i).0).collect()
+            at.iter().map(|i| styles[*i].colour).collect()
         };
         let px = xmap.map(x);
         svg.start(El::new("g").a("class", "missing").a("data-x", x));
@@ -500,18 +540,18 @@ fn min_max(v: &[f64]) -> Option<(f64, f64)> {
 }
 
 /// A panel's legend to the right of the plot, long names wrapped.
-fn draw_legend(svg: &mut Svg, top: f64, entries: &[(String, usize)], has_missing: bool) {
+fn draw_legend(svg: &mut Svg, top: f64, entries: &[(String, Style)], has_missing: bool) {
     svg.start(El::new("g").a("class", "legend"));
     let max_w = WIDTH - LEGEND_LEFT - 40.0;
     let mut y = top + 12.0;
-    for (name, i) in entries {
-        let (colour, marker) = style(*i);
+    for (name, style) in entries {
         svg.empty(
             line(LEGEND_LEFT, y, LEGEND_LEFT + 26.0, y)
-                .a("stroke", colour)
-                .a("stroke-width", 2.0),
+                .a("stroke", style.colour)
+                .a("stroke-width", 2.0)
+                .a_opt("stroke-dasharray", style.dashed.then_some("6 3")),
         );
-        svg.empty(marker_el(marker, LEGEND_LEFT + 13.0, y, colour));
+        svg.empty(marker_el(style.marker, LEGEND_LEFT + 13.0, y, *style));
         let mut lines: Vec<String> = Vec::new();
         for w in name.split_whitespace() {
             match lines.last_mut() {

@@ -306,3 +306,46 @@ fn degenerate_inputs_still_draw() {
         assert_eq!(lines, usize::from(valued >= 2));
     }
 }
+
+#[test]
+fn right_and_left_of_one_angle_share_a_colour_left_dashed() {
+    let s = |name: &str, k: f64| Series {
+        name: name.to_owned(),
+        points: (0..5)
+            .map(|i| (f64::from(i), Some(k * f64::from(i))))
+            .collect(),
+    };
+    let plot = LinePlot {
+        title: "pairs".to_owned(),
+        subtitle: None,
+        x_label: "Right AFO angle (deg)".to_owned(),
+        panels: vec![Panel {
+            y_label: "Angle (deg)".to_owned(),
+            series: vec![
+                s("Knee flexion R", 1.0),
+                s("Knee flexion L", 0.5),
+                s("Trunk inclination", 0.2),
+            ],
+        }],
+    };
+    let svg = plot.to_svg();
+    let doc = Document::parse(&svg).unwrap();
+    let line_of = |name: &str| {
+        doc.descendants()
+            .find(|n| has_class(n, "series") && n.attribute("data-name") == Some(name))
+            .unwrap()
+            .children()
+            .find(|c| has_class(c, "series-line"))
+            .unwrap()
+    };
+    let (r, l, t) = (
+        line_of("Knee flexion R"),
+        line_of("Knee flexion L"),
+        line_of("Trunk inclination"),
+    );
+    assert_eq!(r.attribute("stroke"), l.attribute("stroke"));
+    assert_ne!(r.attribute("stroke"), t.attribute("stroke"));
+    assert!(r.attribute("stroke-dasharray").is_none());
+    assert!(l.attribute("stroke-dasharray").is_some());
+    assert!(t.attribute("stroke-dasharray").is_none());
+}
