@@ -144,7 +144,11 @@ pub(super) fn draw_activations(svg: &mut Svg, scene: &PostureScene, area: Rect) 
                     .a("font-size", 9.5)
                     .a("text-anchor", "middle")
                     .a("fill", "#333333"),
-                &format!("{:.0}", pct),
+                &if pct < 9.95 {
+                    format!("{:.1}", pct)
+                } else {
+                    format!("{:.0}", pct)
+                },
             );
         }
         let lines = wrap(&g.label, gw - 2.0, label_font);
