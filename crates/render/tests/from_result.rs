@@ -196,6 +196,20 @@ fn bad_results_name_the_field() {
 }
 
 #[test]
+fn an_infeasible_result_says_why_on_the_figure() {
+    let mut r = result();
+    r["status"] = json!("infeasible");
+    r["reason"] = json!("knee contracture keeps the centre of mass ahead of the toes");
+    let scene = scene_from_result(&r, None).unwrap();
+    assert_eq!(
+        scene.subtitle.as_deref(),
+        Some(
+            "Solver status: infeasible; cost 0.0123 \u{2014} knee contracture keeps the centre of mass ahead of the toes"
+        )
+    );
+}
+
+#[test]
 fn leg_groups_are_matched_by_number_and_ordered() {
     let mut r = result();
     let acts = r["activations"].as_object_mut().unwrap();

@@ -512,11 +512,17 @@ pub fn scene_from_result(
 
     let status = result.get("status").and_then(Value::as_str);
     let cost = result.get("cost").and_then(Value::as_f64);
+    let reason = result.get("reason").and_then(Value::as_str);
     let subtitle = match (status, cost) {
         (Some(s), Some(c)) => Some(format!("Solver status: {s}; cost {c:.4}")),
         (Some(s), None) => Some(format!("Solver status: {s}")),
         _ => None,
-    };
+    }
+    .map(|s| match reason {
+        // Why no posture was found belongs on the figure, not only in the JSON.
+        Some(r) => format!("{s} \u{2014} {r}"),
+        None => s,
+    });
 
     Ok(PostureScene {
         title: "Predicted standing posture".to_owned(),
