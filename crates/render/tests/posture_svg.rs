@@ -215,6 +215,30 @@ fn coordinates_map_forward_right_and_up_at_one_scale() {
         "same scale in both views"
     );
 
+    // Top view: the subject's right is on the right, forward is up.
+    let top = view(&doc, "top");
+    let cop = |side: &str| {
+        let g = in_view(top, "g", "cop")
+            .into_iter()
+            .find(|g| g.attribute("data-side") == Some(side))
+            .unwrap();
+        let c = g
+            .children()
+            .find(|c| c.tag_name().name() == "circle")
+            .unwrap();
+        (attr(c, "cx"), attr(c, "cy"))
+    };
+    let (cr, cl) = (cop("right"), cop("left"));
+    let scene0 = probe_scene();
+    let (gr, gl) = (scene0.grf.right.unwrap(), scene0.grf.left.unwrap());
+    assert!(gr.cop_m[2] > gl.cop_m[2] && cr.0 > cl.0);
+    assert!(gr.cop_m[0] > gl.cop_m[0] && cr.1 < cl.1);
+    let top_scale = (cr.0 - cl.0) / (gr.cop_m[2] - gl.cop_m[2]);
+    assert!(
+        ((cl.1 - cr.1) / (gr.cop_m[0] - gl.cop_m[0]) - top_scale).abs() < 0.02 * top_scale,
+        "equal aspect"
+    );
+
     // The plumb line hangs from the COM straight down to the floor.
     let scene = probe_scene();
     let plumb = in_view(sag, "line", "plumb")[0];
