@@ -200,6 +200,22 @@ pub fn text_width(text: &str, font_size: f64) -> f64 {
     em * font_size
 }
 
+/// Breaks `text` into lines of at most `max_width` pixels at `font_size` (by the estimate of
+/// [`text_width`]), at spaces; a single word wider than the limit gets a line of its own.
+pub fn wrap_words(text: &str, max_width: f64, font_size: f64) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(last) if text_width(&format!("{last} {word}"), font_size) <= max_width => {
+                last.push(' ');
+                last.push_str(word);
+            }
+            _ => lines.push(word.to_owned()),
+        }
+    }
+    lines
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -220,6 +236,19 @@ mod tests {
             "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;"
         );
         assert_eq!(escape("x\u{1}y"), "x\u{FFFD}y");
+    }
+
+    #[test]
+    fn wrapping_keeps_every_word_within_the_width() {
+        let text = "the solver stopped (iteration limit); limiting factors: the right orthosis";
+        let lines = wrap_words(text, 120.0, 12.0);
+        assert!(lines.len() > 1);
+        assert_eq!(lines.join(" "), text);
+        assert!(
+            lines
+                .iter()
+                .all(|l| text_width(l, 12.0) <= 120.0 || !l.contains(' '))
+        );
     }
 
     #[test]

@@ -143,10 +143,20 @@ fn result_becomes_a_complete_scene() {
     );
     let texts: Vec<&str> = doc.descendants().filter_map(|n| n.text()).collect();
     assert!(texts.contains(&"Solver status: optimal; cost 0.0123"));
+    // The info lines (wrapped to the column) read as one text.
+    let info: Vec<&str> = doc
+        .descendants()
+        .find(|n| n.attribute("class") == Some("info"))
+        .unwrap()
+        .children()
+        .filter(|n| n.is_element())
+        .filter_map(|n| n.text())
+        .collect();
     assert!(
-        texts.contains(
-            &"Orthosis L: AFO with stops (PF stop \u{2212}5\u{b0}; moment \u{2212}3.2 N m)"
-        )
+        info.join(" ").contains(
+            "Orthosis L: AFO with stops (PF stop \u{2212}5\u{b0}; moment \u{2212}3.2 N m)"
+        ),
+        "{info:?}"
     );
 }
 

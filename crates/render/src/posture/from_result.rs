@@ -289,7 +289,13 @@ fn orthosis(v: &Value, field: &str) -> Result<Option<Orthosis>, ResultError> {
             Some(x) => number(x, &format!("{field}.{k}")).map(Some),
         }
     };
-    let deg = |x: f64| format!("{:+.0}\u{b0}", x).replace('-', "\u{2212}");
+    let deg = |x: f64| {
+        if x.round() == 0.0 {
+            "0\u{b0}".to_owned()
+        } else {
+            format!("{:+.0}\u{b0}", x).replace('-', "\u{2212}")
+        }
+    };
     Ok(match kind {
         "none" => None,
         "rigid_afo" => Some(Orthosis {

@@ -4,16 +4,7 @@ use super::*;
 
 /// Splits `label` into at most three lines of at most `max_width` pixels at `font` size.
 pub(super) fn wrap(label: &str, max_width: f64, font: f64) -> Vec<String> {
-    let mut lines: Vec<String> = Vec::new();
-    for word in label.split_whitespace() {
-        match lines.last_mut() {
-            Some(last) if text_width(&format!("{last} {word}"), font) <= max_width => {
-                last.push(' ');
-                last.push_str(word);
-            }
-            _ => lines.push(word.to_owned()),
-        }
-    }
+    let mut lines = crate::svg::wrap_words(label, max_width, font);
     if lines.len() > 3 {
         let rest = lines.split_off(2).join(" ");
         lines.push(rest);

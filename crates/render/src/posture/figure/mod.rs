@@ -108,12 +108,14 @@ pub fn posture_svg(scene: &PostureScene) -> String {
     let height = BASE_HEIGHT + 16.0 * problems.len() as f64;
     let mut svg = Svg::new(WIDTH, height);
     svg.text_el(El::new("title"), &scene.title);
-    svg.text_el(
-        El::new("desc"),
-        "Standing posture: sagittal view from the right, frontal view from the front, top view \
-         of the base of support, clinical angles and muscle activations. Ground frame: x forward, \
-         y up, z to the subject's right, metres.",
-    );
+    let about = "Standing posture: sagittal view from the right, frontal view from the front, \
+                 top view of the base of support, clinical angles and muscle activations. \
+                 Ground frame: x forward, y up, z to the subject's right, metres.";
+    let desc = match &scene.subtitle {
+        Some(sub) => format!("{sub}. {about}"),
+        None => about.to_owned(),
+    };
+    svg.text_el(El::new("desc"), &desc);
     svg.empty(
         El::new("rect")
             .a("width", WIDTH)
@@ -133,15 +135,30 @@ pub fn posture_svg(scene: &PostureScene) -> String {
         &scene.title,
     );
     if let Some(sub) = &scene.subtitle {
-        svg.text_el(
-            El::new("text")
-                .a("class", "subtitle")
-                .a("x", 40.0)
-                .a("y", 60.0)
-                .a("font-size", 14.0)
-                .a("fill", "#444444"),
-            sub,
-        );
+        // Up to two lines; what does not fit ends in an ellipsis (the full text is the
+        // document's <desc>).
+        let max_w = WIDTH - 80.0;
+        let mut lines = crate::svg::wrap_words(sub, max_w, 14.0);
+        if lines.len() > 2 {
+            let mut second = lines[1..].join(" ");
+            while text_width(&format!("{second} \u{2026}"), 14.0) > max_w && second.contains(' ') {
+                second.truncate(second.rfind(' ').unwrap_or(0));
+            }
+            lines.truncate(1);
+            lines.push(format!("{second} \u{2026}"));
+        }
+        let font = if lines.len() > 1 { 13.0 } else { 14.0 };
+        for (k, l) in lines.iter().enumerate() {
+            svg.text_el(
+                El::new("text")
+                    .a("class", "subtitle")
+                    .a("x", 40.0)
+                    .a("y", 58.0 + 16.0 * k as f64)
+                    .a("font-size", font)
+                    .a("fill", "#444444"),
+                l,
+            );
+        }
     }
 
     // One scale for the sagittal and frontal views, fitted to both.

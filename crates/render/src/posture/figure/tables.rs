@@ -109,6 +109,9 @@ pub(super) fn draw_angle_table(svg: &mut Svg, scene: &PostureScene, x: f64, y: f
     yy
 }
 
+/// Width of the loads-and-devices lines, px (the right column).
+const INFO_WIDTH: f64 = 340.0;
+
 /// Loads and devices, as short lines under the angle table.
 pub(super) fn draw_info(svg: &mut Svg, scene: &PostureScene, x: f64, y: f64) {
     let mut lines: Vec<String> = Vec::new();
@@ -151,15 +154,24 @@ pub(super) fn draw_info(svg: &mut Svg, scene: &PostureScene, x: f64, y: f64) {
     svg.start(El::new("g").a("class", "info"));
     let mut yy = y;
     for l in &lines {
-        svg.text_el(
-            El::new("text")
-                .a("x", x)
-                .a("y", yy)
-                .a("font-size", 12.0)
-                .a("fill", "#333333"),
-            l,
-        );
-        yy += 17.0;
+        // Long lines continue indented under themselves.
+        for (k, part) in crate::svg::wrap_words(l, INFO_WIDTH, 12.0)
+            .iter()
+            .enumerate()
+        {
+            if k > 0 {
+                yy -= 2.0;
+            }
+            svg.text_el(
+                El::new("text")
+                    .a("x", if k == 0 { x } else { x + 12.0 })
+                    .a("y", yy)
+                    .a("font-size", 12.0)
+                    .a("fill", "#333333"),
+                part,
+            );
+            yy += 17.0;
+        }
     }
     svg.end();
 }
