@@ -46,8 +46,63 @@ pub struct Touch {
     pub resource_id: i64,
 }
 
+/// Audit entries of one request, waiting to be committed.
+pub struct Pending {
+    org_id: i64,
+    token_id: i64,
+    action: Action,
+    touches: Vec<Touch>,
+    done: tokio::sync::oneshot::Sender<Result<(), String>>,
+}
+
+/// Starts the audit writer: one task that commits the entries of all requests waiting at that
+/// moment in a single transaction (group commit). A request is answered only after its entries
+/// are committed (durable, `synchronous=FULL`), yet under load one fsync serves many requests
+/// instead of one each, which is what limits the throughput of reads that must be audited.
+pub(crate) fn start_writer(pool: sqlx::SqlitePool) -> tokio::sync::mpsc::Sender<Pending> {
+    let (tx, mut rx) = tokio::sync::mpsc::channel::<Pending>(4096);
+    tokio::spawn(async move {
+        while let Some(first) = rx.recv().await {
+            let mut batch = vec![first];
+            while batch.len() < 512 {
+                match rx.try_recv() {
+                    Ok(p) => batch.push(p),
+                    Err(_) => break,
+                }
+            }
+            let res = write_batch(&pool, &batch).await.map_err(|e| e.to_string());
+            for p in batch {
+                let _ = p.done.send(res.clone());
+            }
+        }
+    });
+    tx
+}
+
+async fn write_batch(pool: &sqlx::SqlitePool, batch: &[Pending]) -> Result<(), sqlx::Error> {
+    let mut tx = pool.begin().await?;
+    for p in batch {
+        // At most 100 touches a request (page size): 600 bind parameters, well under SQLite's limit.
+        for chunk in p.touches.chunks(100) {
+            let mut qb = sqlx::QueryBuilder::new(
+                "INSERT INTO audit_log (org_id, token_id, patient_id, action, resource, resource_id) ",
+            );
+            qb.push_values(chunk, |mut b, t| {
+                b.push_bind(p.org_id)
+                    .push_bind(p.token_id)
+                    .push_bind(t.patient_id)
+                    .push_bind(p.action.as_str())
+                    .push_bind(t.resource)
+                    .push_bind(t.resource_id);
+            });
+            qb.build().execute(&mut *tx).await?;
+        }
+    }
+    tx.commit().await
+}
+
 impl Db {
-    /// Records that `token_id` performed `action` on each of `touches`, in one statement.
+    /// Records that `token_id` performed `action` on each of `touches`; returns once committed.
     pub async fn audit(
         &self,
         org_id: i64,
@@ -58,19 +113,21 @@ impl Db {
         if touches.is_empty() {
             return Ok(());
         }
-        let mut qb = sqlx::QueryBuilder::new(
-            "INSERT INTO audit_log (org_id, token_id, patient_id, action, resource, resource_id) ",
-        );
-        qb.push_values(touches, |mut b, t| {
-            b.push_bind(org_id)
-                .push_bind(token_id)
-                .push_bind(t.patient_id)
-                .push_bind(action.as_str())
-                .push_bind(t.resource)
-                .push_bind(t.resource_id);
-        });
-        qb.build().execute(&self.pool).await?;
-        Ok(())
+        let (done, wait) = tokio::sync::oneshot::channel();
+        let pending = Pending {
+            org_id,
+            token_id,
+            action,
+            touches: touches.to_vec(),
+            done,
+        };
+        let closed = || sqlx::Error::PoolClosed;
+        self.audit_tx.send(pending).await.map_err(|_| closed())?;
+        match wait.await {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(msg)) => Err(sqlx::Error::Protocol(msg).into()),
+            Err(_) => Err(closed().into()),
+        }
     }
 
     pub async fn list_audit(

@@ -30,6 +30,8 @@ pub type Result<T, E = StoreError> = std::result::Result<T, E>;
 #[derive(Clone)]
 pub struct Db {
     pub pool: SqlitePool,
+    /// Group-commit queue of the audit log (see [`audit`]).
+    audit_tx: tokio::sync::mpsc::Sender<audit::Pending>,
 }
 
 impl Db {
@@ -48,7 +50,8 @@ impl Db {
             .connect_with(opts)
             .await?;
         sqlx::migrate!("./migrations").run(&pool).await?;
-        Ok(Self { pool })
+        let audit_tx = audit::start_writer(pool.clone());
+        Ok(Self { pool, audit_tx })
     }
 }
 
