@@ -5,8 +5,17 @@
 //! can fill the plain data structures from whatever result it holds.
 //!
 //! - [`posture`]: [`posture::PostureScene`] and [`posture::posture_svg`], the clinical posture
-//!   figure (sagittal and frontal stick figures, base of support, angles, activations).
-//! - [`plot`]: [`plot::LinePlot`], study plots against a swept input.
+//!   figure (sagittal and frontal stick figures at one scale, base of support from above,
+//!   clinical angles as callouts and a table, loads and devices, the activation bar chart), and
+//!   [`posture::posture_svg_from_result`], which draws a `motus-posture` result from its JSON.
+//! - [`plot`]: [`plot::LinePlot`], study plots against a swept input (stacked panels sharing
+//!   the x axis, gaps and crosses for failed points, one curve per value of a second swept
+//!   input with [`plot::Panel::by_second_variable`]).
+//! - [`svg`] and [`ticks`]: the small SVG writer (escaping, compact numbers) and nice axis
+//!   ticks the figures are built with.
+//!
+//! Every figure is plain SVG 1.1 text with `<text>` elements (no embedded fonts, no scripts),
+//! sized in pixels with a `viewBox`, so it can be inlined in HTML, scaled with CSS or printed.
 
 pub mod plot;
 pub mod posture;
