@@ -14,7 +14,7 @@
 //! - [`svg`] and [`ticks`]: the small SVG writer (escaping, compact numbers) and nice axis
 //!   ticks the figures are built with.
 //!
-//! Every figure is plain SVG 1.1 text with `<text>` elements (no embedded fonts, no scripts),
+//! Every figure is plain SVG text with `<text>` elements (no embedded fonts, no scripts),
 //! sized in pixels with a `viewBox`, so it can be inlined in HTML, scaled with CSS or printed.
 
 pub mod plot;

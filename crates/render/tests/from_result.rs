@@ -234,3 +234,40 @@ fn leg_groups_are_matched_by_number_and_ordered() {
     let expect: Vec<&str> = LEG_GROUPS.iter().map(|(_, l)| *l).collect();
     assert_eq!(&labels[..15], &expect[..]);
 }
+
+/// A result serialized by `motus_posture::solve` itself (commit c6736b0: 1.75 m, 75 kg, right
+/// rigid AFO at 5 deg, 10 mm heel lift left; `tests/data/`), so that the adapter is checked
+/// against the real format, not only against this file's idea of it.
+#[test]
+fn a_real_posture_result_draws_completely() {
+    let read = |f: &str| -> Value {
+        let path = format!("{}/tests/data/{f}", env!("CARGO_MANIFEST_DIR"));
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    let (r, a) = (
+        read("posture_result_afo_lift.json"),
+        read("assessment_afo_lift.json"),
+    );
+    let scene = scene_from_result(&r, Some(&a)).expect("the real format is understood");
+    scene.validate().unwrap();
+    assert_eq!(scene.points.len(), 3 + 2 * 6);
+    assert_eq!(scene.feet.left.heel_lift_mm, 10.0);
+    assert!(scene.feet.left.support.len() >= 3 && scene.feet.right.support.is_empty());
+    assert_eq!(scene.feet.right.contacts.len(), 4);
+    assert_eq!(scene.orthoses.right.as_ref().unwrap().angle_deg, Some(5.0));
+    assert!(scene.orthoses.left.is_none());
+    let svg = posture_svg_from_result(&r, Some(&a)).unwrap();
+    let doc = Document::parse(&svg).unwrap();
+    let count = |class: &str| {
+        doc.descendants()
+            .filter(|n| n.attribute("class") == Some(class))
+            .count()
+    };
+    assert_eq!(count("segment"), 2 * scene.segments.len());
+    assert_eq!(count("grf"), 2 * 2);
+    // 30 leg bars, trunk lateral flexors and rotators in pairs, extensors and flexors midline.
+    assert_eq!(count("bar"), 30 + 4 + 2);
+    assert_eq!(count("heel-lift"), 2 + 1);
+    assert_eq!(count("orthosis"), 2);
+    assert_eq!(count("callout"), 5 + 1);
+}
