@@ -334,6 +334,13 @@ impl QpBuilder {
             .max_iter(200)
             .time_limit(input.time_limit.max(1e-3))
             .presolve_enable(false)
+            .iterative_refinement_max_iter(
+                std::env::var("MOTUS_QP_REFINE")
+                    .ok()
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(3),
+            )
+            .equilibrate_enable(std::env::var_os("MOTUS_QP_NOEQUIL").is_none())
             .build()
             .expect("valid Clarabel settings");
         self.solves += 1;

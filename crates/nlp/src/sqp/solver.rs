@@ -154,6 +154,12 @@ pub fn validate<P: Problem + ?Sized>(
 /// crawled for hundreds of iterations where the QP jumps between vertices.
 const MAX_EQP_SHIFT: f64 = 1e-2;
 
+/// Smallest initial elastic penalty (the steering rule raises it when needed). A large initial
+/// weight (100 x the gradient norm, like SNOPT's default) was tried: it turns the first elastic
+/// steps into LP-like jumps to far vertices (HS 63 then ended at a local minimum of the
+/// violation, the cart-pole took 300 iterations instead of 18).
+const ELASTIC_WEIGHT: f64 = 1.0;
+
 /// Proximal term on the diagonal of every QP Hessian: keeps the QP strictly convex.
 const PROX: f64 = 1e-8;
 
@@ -431,7 +437,9 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         let sp = self.sp;
         self.eqp = None;
         self.hessian_current = false;
-        if !settings.newton_steps || self.elastic || std::mem::take(&mut self.force_qp) {
+        // Also in elastic mode: an EQP step that passes the checks satisfies the linearized
+        // constraints, so the linearization is consistent again and elastic mode ends.
+        if !settings.newton_steps || std::mem::take(&mut self.force_qp) {
             return None;
         }
         let mut w = self
@@ -476,6 +484,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             };
             match solve_eqp(sp, &self.point, &g, &w, &h, &mut self.factorizations, true) {
                 Eqp::Step(step) => {
+                    self.elastic = false;
                     self.eqp = Some((w, delta));
                     if delta == 0.0 {
                         self.newton_steps += 1;
@@ -575,6 +584,16 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         if self.elastic && theta <= settings.tolerance {
             self.elastic = false;
         }
+        // In elastic mode, first measure how much the linearization can reduce the violation;
+        // if it can remove it, the linearization is consistent again and the normal QP is used.
+        let mut possible: Option<f64> = None;
+        if self.elastic {
+            let p = self.possible_reduction(settings, theta, prox, tol, time_left)?;
+            possible = Some(p);
+            if p >= theta - settings.tolerance * theta.max(1.0) {
+                self.elastic = false;
+            }
+        }
         if !self.elastic {
             let mut best = None;
             for _ in 0..6 {
@@ -597,39 +616,44 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 return Ok(out);
             }
             self.elastic = true;
-            self.rho = self.nu.max(10.0 * inf_norm(&self.lambda)).max(1.0);
+            self.rho = self
+                .nu
+                .max(10.0 * inf_norm(&self.lambda))
+                .max(ELASTIC_WEIGHT);
         }
-        // Elastic mode with Byrd-Nocedal-Waltz steering of the penalty: the step must achieve
-        // a fair share of the linearized violation reduction that is possible at all.
+        // Elastic mode with Byrd-Nocedal-Waltz steering of the penalty (Byrd, Nocedal & Waltz,
+        // "Steering exact penalty methods", 2008): the step must achieve a fair share of the
+        // linearized violation reduction that is possible at all. The feasibility QP that
+        // measures the possible reduction is solved only when the elastic step reduces the
+        // violation by less than half.
         let g = self.point.g.clone();
-        let feas = self.solve_qp(&g, prox, tol, time_left, Some(1.0), true);
-        if feas.status != QpStatus::Solved {
-            return Err((
-                Status::NumericalFailure,
-                format!("feasibility QP failed ({:?})", feas.status),
-            ));
-        }
-        let theta_feas = linearized_violation(sp, &g, &self.point.jac, &feas.d);
-        let possible = theta - theta_feas;
-        if theta > settings.tolerance && possible <= settings.tolerance * theta.max(1.0) {
-            return Err((
-                Status::Infeasible,
-                "no feasible point: the constraint violation is locally minimal".into(),
-            ));
-        }
-        let mut out = feas.clone();
+        let mut out: Option<QpOutput> = None;
         for _ in 0..6 {
             let e = self.solve_qp(&g, prox, tol, time_left, Some(self.rho), false);
             if e.status != QpStatus::Solved {
                 break;
             }
             let achieved = theta - linearized_violation(sp, &g, &self.point.jac, &e.d);
-            out = e;
+            out = Some(e);
+            if achieved >= 0.5 * theta {
+                break;
+            }
+            let possible = match possible {
+                Some(p) => p,
+                None => {
+                    let p = self.possible_reduction(settings, theta, prox, tol, time_left)?;
+                    possible = Some(p);
+                    p
+                }
+            };
             if achieved >= 0.1 * possible || possible <= 0.0 {
                 break;
             }
             self.rho *= 10.0;
         }
+        let Some(out) = out else {
+            return Err((Status::NumericalFailure, "elastic QP failed".into()));
+        };
         self.nu = self.nu.max(self.rho);
         // A consistent linearization again: the next iteration tries the normal QP.
         if linearized_violation(sp, &g, &self.point.jac, &out.d)
@@ -640,8 +664,49 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         Ok(out)
     }
 
+    /// The largest reduction of the l1 violation the linearization allows (feasibility QP),
+    /// or `Infeasible` when there is none: a stationary point of the violation.
+    fn possible_reduction(
+        &mut self,
+        settings: &Settings,
+        theta: f64,
+        prox: f64,
+        tol: f64,
+        time_left: f64,
+    ) -> Result<f64, (Status, String)> {
+        let g = self.point.g.clone();
+        // A weight far above rho: the Hessian term must not limit the measured reduction
+        // (Byrd, Nocedal & Waltz use a trust region instead).
+        let feas = self.solve_qp(
+            &g,
+            prox,
+            tol,
+            time_left,
+            Some(1e4 * self.rho.max(1.0)),
+            true,
+        );
+        if feas.status != QpStatus::Solved {
+            return Err((
+                Status::NumericalFailure,
+                format!("feasibility QP failed ({:?})", feas.status),
+            ));
+        }
+        let p = theta - linearized_violation(self.sp, &g, &self.point.jac, &feas.d);
+        if theta > settings.tolerance && p <= settings.tolerance * theta.max(1.0) {
+            return Err((
+                Status::Infeasible,
+                "no feasible point: the constraint violation is locally minimal".into(),
+            ));
+        }
+        Ok(p)
+    }
+
+    /// Interior-point tolerance of Clarabel: loose (1e-6) while the KKT residual is large,
+    /// tightening to `0.1 * tolerance` (at most 1e-8) as the iterates converge; a QP solved
+    /// to 1e-9 far from the solution buys nothing the next linearization keeps.
     fn qp_tolerance(&self, settings: &Settings) -> f64 {
-        (0.1 * settings.tolerance).clamp(1e-10, 1e-8)
+        let tight = (0.1 * settings.tolerance).clamp(1e-10, 1e-8);
+        (1e-3 * self.residuals.max()).clamp(tight, 1e-6)
     }
 
     fn solve_qp(
