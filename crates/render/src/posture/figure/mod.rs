@@ -234,6 +234,13 @@ mod tests {
     use super::*;
 
     #[test]
+    fn angles_never_print_negative_zero() {
+        assert_eq!(fmt_deg(-0.04), "0.0");
+        assert_eq!(fmt_deg(-0.05), "\u{2212}0.1");
+        assert_eq!(fmt_deg(12.345), "12.3");
+    }
+
+    #[test]
     fn wrap_keeps_words_and_limits_lines() {
         let w = wrap("Other plantar flexors of the ankle", 60.0, 10.0);
         assert!(w.len() <= 3);

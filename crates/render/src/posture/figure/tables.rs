@@ -2,7 +2,10 @@
 
 use super::*;
 
+/// An angle with one decimal and a true minus sign; values that round to zero print as
+/// "0.0", never "-0.0".
 pub(super) fn fmt_deg(v: f64) -> String {
+    let v = if (v * 10.0).round() == 0.0 { 0.0 } else { v };
     format!("{:.1}", v).replace('-', "\u{2212}")
 }
 
