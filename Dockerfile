@@ -1,11 +1,16 @@
 # Multi-stage build of the Motus server.
 #   docker build -t motus .
 #   docker run -p 8080:8080 -v motus-data:/data motus
-# The admin token of the first start is printed in the log and written to /data/admin-token.
+# The first start prints the admin token in the log and writes it to /data/admin-token.
 
 FROM rust:1.95-slim-bookworm AS build
 WORKDIR /src
-COPY . .
+# Only what the build needs (no target/ or data/ from the working tree).
+COPY Cargo.toml Cargo.lock ./
+COPY crates crates
+COPY src src
+COPY migrations migrations
+COPY static static
 RUN cargo build --release --locked --bin motus
 
 FROM debian:bookworm-slim
