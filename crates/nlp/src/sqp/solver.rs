@@ -160,6 +160,14 @@ const MAX_EQP_SHIFT: f64 = 1e-2;
 /// violation, the cart-pole took 300 iterations instead of 18).
 const ELASTIC_WEIGHT: f64 = 1.0;
 
+/// Largest elastic penalty on the scaled problem; beyond it Clarabel's QPs lose accuracy.
+const MAX_ELASTIC_WEIGHT: f64 = 1e6;
+
+/// Elastic iterations over which the violation must fall by a relative `1e-6` at least;
+/// otherwise the problem is reported infeasible (the violation is at a local minimum even where
+/// the linearized test above, blind to curvature, still sees a possible reduction).
+const STAGNATION_WINDOW: usize = 5;
+
 /// Proximal term on the diagonal of every QP Hessian: keeps the QP strictly convex.
 const PROX: f64 = 1e-8;
 
@@ -261,6 +269,8 @@ struct Sqp<'s, 'p, P: Problem + ?Sized> {
     eqp: Option<(ActiveSet, f64)>,
     /// Inertia-correction shift of the last EQP step.
     last_delta: f64,
+    /// Violation at each consecutive elastic iterate (for the stagnation test).
+    elastic_history: Vec<f64>,
     /// Solve the next subproblem by Clarabel (after an EQP step the line search cut short).
     force_qp: bool,
     /// Whether `hessian` holds the convexified Hessian of the current iterate.
@@ -318,6 +328,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             eqp: None,
             last_delta: 0.0,
             force_qp: false,
+            elastic_history: Vec::new(),
             hessian_current: false,
             newton_steps: 0,
             eqp_steps: 0,
@@ -367,6 +378,23 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             self.iteration += 1;
 
             let theta = sp.violation_l1(&self.point.g);
+            if self.elastic {
+                self.elastic_history.push(theta);
+                let h = &self.elastic_history;
+                if h.len() > STAGNATION_WINDOW
+                    && theta > settings.tolerance
+                    && h[h.len() - 1 - STAGNATION_WINDOW] - theta <= 1e-6 * theta
+                {
+                    return (
+                        Status::Infeasible,
+                        format!(
+                            "no feasible point: the constraint violation stopped decreasing at {theta:.6e} (scaled l1)"
+                        ),
+                    );
+                }
+            } else {
+                self.elastic_history.clear();
+            }
             let step = match self.try_eqp(settings) {
                 Some(step) => step,
                 None => {
@@ -649,7 +677,10 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             if achieved >= 0.1 * possible || possible <= 0.0 {
                 break;
             }
-            self.rho *= 10.0;
+            if self.rho >= MAX_ELASTIC_WEIGHT {
+                break;
+            }
+            self.rho = (self.rho * 10.0).min(MAX_ELASTIC_WEIGHT);
         }
         let Some(out) = out else {
             return Err((Status::NumericalFailure, "elastic QP failed".into()));
@@ -682,14 +713,12 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             prox,
             tol,
             time_left,
-            Some(1e4 * self.rho.max(1.0)),
+            Some((1e4 * self.rho.max(1.0)).min(1e8)),
             true,
         );
         if feas.status != QpStatus::Solved {
-            return Err((
-                Status::NumericalFailure,
-                format!("feasibility QP failed ({:?})", feas.status),
-            ));
+            // Unknown: let the steering rule work with the elastic steps alone.
+            return Ok(theta);
         }
         let p = theta - linearized_violation(self.sp, &g, &self.point.jac, &feas.d);
         if theta > settings.tolerance && p <= settings.tolerance * theta.max(1.0) {

@@ -1,0 +1,253 @@
+//! Automatic derivatives of `AutoDiff` against central finite differences at random points:
+//! gradient and Jacobian against differences of the function values, the Lagrangian Hessian
+//! against differences of the (checked) AD gradient and Jacobian. Covers the dense one-element
+//! HS problems (all code paths by width: <= 4, <= 8 and blocked > 8 variables), the cart-pole
+//! (many overlapping ten-variable elements) and a wide element of 21 variables whose rows are
+//! shared with a second element (duplicate entries must be summed).
+
+use motus_nlp::Problem;
+use motus_nlp::ad::{AutoDiff, Elements};
+use motus_nlp::problems::{collocation::CartPole, hs};
+use num_dual::DualNum;
+
+mod common;
+use common::Rng;
+
+fn dense_jacobian(p: &impl Problem, x: &[f64]) -> Vec<Vec<f64>> {
+    let (n, m) = (p.num_variables(), p.num_constraints());
+    let s = p.jacobian_structure();
+    let mut v = vec![0.0; s.len()];
+    p.jacobian_values(x, &mut v);
+    let mut j = vec![vec![0.0; n]; m];
+    for (k, &(r, c)) in s.iter().enumerate() {
+        j[r][c] += v[k];
+    }
+    j
+}
+
+fn dense_hessian(
+    p: &impl Problem,
+    x: &[f64],
+    sigma: f64,
+    lambda: &[f64],
+    convex: bool,
+) -> Vec<Vec<f64>> {
+    let n = p.num_variables();
+    let s = p.hessian_structure();
+    let mut v = vec![0.0; s.len()];
+    if convex {
+        assert!(p.convexified_hessian_values(x, sigma, lambda, &mut v));
+    } else {
+        p.hessian_values(x, sigma, lambda, &mut v);
+    }
+    let mut h = vec![vec![0.0; n]; n];
+    for (k, &(r, c)) in s.iter().enumerate() {
+        assert!(r >= c, "Hessian structure must be the lower triangle");
+        h[r][c] += v[k];
+        if r != c {
+            h[c][r] += v[k];
+        }
+    }
+    h
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+/// Checks gradient, Jacobian and Lagrangian Hessian of `p` at `x` against central differences.
+fn check_derivatives(name: &str, p: &impl Problem, x: &[f64], rng: &mut Rng) {
+    let (n, m) = (p.num_variables(), p.num_constraints());
+    let mut grad = vec![0.0; n];
+    p.gradient(x, &mut grad);
+    let jac = dense_jacobian(p, x);
+    let sigma = rng.uniform(0.5, 2.0);
+    let lambda: Vec<f64> = (0..m).map(|_| rng.uniform(-2.0, 2.0)).collect();
+    let hess = dense_hessian(p, x, sigma, &lambda, false);
+    let lag_grad = |y: &[f64]| -> Vec<f64> {
+        let mut g = vec![0.0; n];
+        p.gradient(y, &mut g);
+        let j = dense_jacobian(p, y);
+        (0..n)
+            .map(|c| sigma * g[c] + (0..m).map(|r| lambda[r] * j[r][c]).sum::<f64>())
+            .collect()
+    };
+    for c in 0..n {
+        let h = 1e-6 * (1.0 + x[c].abs());
+        let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+        xp[c] += h;
+        xm[c] -= h;
+        let fd = (p.objective(&xp) - p.objective(&xm)) / (2.0 * h);
+        assert!(
+            close(grad[c], fd, 1e-6),
+            "{name}: df/dx{c}: AD {} vs FD {fd}",
+            grad[c]
+        );
+        let (mut gp, mut gm) = (vec![0.0; m], vec![0.0; m]);
+        p.constraints(&xp, &mut gp);
+        p.constraints(&xm, &mut gm);
+        for r in 0..m {
+            let fd = (gp[r] - gm[r]) / (2.0 * h);
+            assert!(
+                close(jac[r][c], fd, 1e-6),
+                "{name}: dg{r}/dx{c}: AD {} vs FD {fd}",
+                jac[r][c]
+            );
+        }
+        let (lp, lm) = (lag_grad(&xp), lag_grad(&xm));
+        for r in 0..n {
+            let fd = (lp[r] - lm[r]) / (2.0 * h);
+            assert!(
+                close(hess[r][c], fd, 1e-5),
+                "{name}: d2L/dx{r}dx{c}: AD {} vs FD {fd}",
+                hess[r][c]
+            );
+        }
+    }
+}
+
+/// A random point near `x0`, strictly inside the bounds.
+fn random_point(x0: &[f64], lower: &[f64], upper: &[f64], rng: &mut Rng) -> Vec<f64> {
+    (0..x0.len())
+        .map(|j| {
+            let (lo, hi) = (lower[j], upper[j]);
+            let spread = 0.3 * (1.0 + x0[j].abs());
+            let mut v = x0[j] + rng.uniform(-spread, spread);
+            if lo.is_finite() && hi.is_finite() {
+                v = v.clamp(lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo));
+            } else if lo.is_finite() {
+                v = v.max(lo + 0.05 * (1.0 + lo.abs()));
+            } else if hi.is_finite() {
+                v = v.min(hi - 0.05 * (1.0 + hi.abs()));
+            }
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn hock_schittkowski_derivatives_match_finite_differences() {
+    let mut rng = Rng::new(20260613);
+    for p in hs::all() {
+        let name = p.name();
+        let (x0, xl, xu) = (p.x0.clone(), p.x_lower.clone(), p.x_upper.clone());
+        let problem = AutoDiff::new(p);
+        for _ in 0..3 {
+            let x = random_point(&x0, &xl, &xu, &mut rng);
+            check_derivatives(&name, &problem, &x, &mut rng);
+        }
+    }
+}
+
+#[test]
+fn cart_pole_derivatives_match_finite_differences() {
+    let mut rng = Rng::new(7);
+    let cp = CartPole::new(6);
+    let x0 = cp.initial_guess();
+    let problem = AutoDiff::new(cp);
+    let (lo, hi) = (
+        vec![f64::NEG_INFINITY; x0.len()],
+        vec![f64::INFINITY; x0.len()],
+    );
+    for _ in 0..3 {
+        let x = random_point(&x0, &lo, &hi, &mut rng);
+        check_derivatives("cartpole", &problem, &x, &mut rng);
+    }
+}
+
+/// Two overlapping elements: a wide one over variables 0..21 (three derivative blocks) and a
+/// narrow one over 15..25 adding to the same rows.
+struct Wide;
+
+impl Elements for Wide {
+    fn num_variables(&self) -> usize {
+        25
+    }
+    fn num_constraints(&self) -> usize {
+        3
+    }
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.fill(f64::NEG_INFINITY);
+        upper.fill(f64::INFINITY);
+    }
+    fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.fill(0.0);
+        upper.fill(0.0);
+    }
+    fn num_elements(&self) -> usize {
+        2
+    }
+    fn element_variables(&self, e: usize) -> Vec<usize> {
+        if e == 0 {
+            (0..21).collect()
+        } else {
+            (15..25).collect()
+        }
+    }
+    fn element_constraints(&self, e: usize) -> Vec<usize> {
+        if e == 0 { vec![0, 1, 2] } else { vec![2, 0] }
+    }
+    fn eval_element<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        e: usize,
+        x: &[D],
+        c: &mut [D],
+    ) -> D {
+        let k = x.len();
+        let mut f = D::from(0.0);
+        for i in 0..k - 1 {
+            f += (x[i] * x[i + 1]).sin() + x[i].powi(2) * (i as f64 + 1.0) * 0.1;
+        }
+        let sum: D = x.iter().copied().sum();
+        c[0] = sum * sum + x[0].exp() * x[k - 1];
+        c[1] = x.iter().map(|v| v.powi(3)).sum::<D>();
+        if e == 0 {
+            c[2] = (x[3] * x[9] * x[17]).cos() - x[20] / (x[1] * x[1] + 1.0);
+        }
+        f + sum.powi(2) * 0.5
+    }
+}
+
+#[test]
+fn wide_and_overlapping_elements_match_finite_differences() {
+    let mut rng = Rng::new(99);
+    let problem = AutoDiff::new(Wide);
+    for _ in 0..3 {
+        let x: Vec<f64> = (0..25).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        check_derivatives("wide", &problem, &x, &mut rng);
+    }
+}
+
+/// The per-element convexified Hessian is positive semidefinite, and equals the exact Hessian
+/// where every element's Hessian already is (HS 35: a convex quadratic, linear constraint).
+#[test]
+fn convexified_hessian_is_positive_semidefinite() {
+    let mut rng = Rng::new(3);
+    for p in [
+        hs::problem(71).unwrap(),
+        hs::problem(106).unwrap(),
+        hs::problem(116).unwrap(),
+    ] {
+        let n = p.x0.len();
+        let m = p.m;
+        let x = random_point(
+            &p.x0.clone(),
+            &p.x_lower.clone(),
+            &p.x_upper.clone(),
+            &mut rng,
+        );
+        let problem = AutoDiff::new(p);
+        let lambda: Vec<f64> = (0..m).map(|_| rng.uniform(-5.0, 5.0)).collect();
+        let h = dense_hessian(&problem, &x, 1.0, &lambda, true);
+        let mat = nalgebra::DMatrix::from_fn(n, n, |i, j| h[i][j]);
+        let min = mat.symmetric_eigen().eigenvalues.min();
+        let scale = h.iter().flatten().fold(1.0f64, |a, v| a.max(v.abs()));
+        assert!(min >= -1e-10 * scale, "minimum eigenvalue {min}");
+    }
+    let p = hs::problem(35).unwrap();
+    let x = p.x0.clone();
+    let problem = AutoDiff::new(p);
+    let exact = dense_hessian(&problem, &x, 1.0, &[0.7], false);
+    let convex = dense_hessian(&problem, &x, 1.0, &[0.7], true);
+    assert_eq!(exact, convex);
+}
