@@ -12,12 +12,52 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// Cost of one evaluation of everything the SQP asks per iteration (values, gradient,
+/// Jacobian, Hessian of the Lagrangian) at the default start.
+fn derivative_evaluation(adult: &Assessment) {
+    use motus_nlp::Problem;
+    use motus_nlp::ad::AutoDiff;
+    use motus_posture::model::Model;
+    use motus_posture::problem::PostureProblem;
+    let p = PostureProblem::new(Model::new(adult), 0.1, 0.01);
+    let x = p.default_start();
+    let ad = AutoDiff::new(p);
+    let (n, m) = (ad.num_variables(), ad.num_constraints());
+    let (mut g, mut c) = (vec![0.0; n], vec![0.0; m]);
+    let mut j = vec![0.0; ad.jacobian_structure().len()];
+    let mut h = vec![0.0; ad.hessian_structure().len()];
+    let lambda = vec![0.1; m];
+    let mut times = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..50 {
+        let t = Instant::now();
+        ad.objective(&x);
+        ad.constraints(&x, &mut c);
+        times.0.push(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        ad.gradient(&x, &mut g);
+        ad.jacobian_values(&x, &mut j);
+        times.1.push(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        ad.hessian_values(&x, 1.0, &lambda, &mut h);
+        times.2.push(t.elapsed().as_secs_f64());
+    }
+    println!(
+        "model evaluation ({n} variables, {m} rows, {} Jacobian / {} Hessian entries): values {:.3} ms, gradient+Jacobian {:.3} ms, Hessian {:.3} ms",
+        j.len(),
+        h.len(),
+        1e3 * median(times.0),
+        1e3 * median(times.1),
+        1e3 * median(times.2)
+    );
+}
+
 fn main() {
     let repeats: usize = std::env::var("POSTURE_BENCH_REPEATS")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
     let adult = Assessment::typical_adult(75.0, 1.78);
+    derivative_evaluation(&adult);
 
     let mut single = Vec::new();
     let mut iterations = 0;

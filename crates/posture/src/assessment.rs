@@ -886,8 +886,10 @@ mod tests {
 
     #[test]
     fn group_factor_is_mean_of_its_functions() {
-        let mut s = Strength::default();
-        s.knee_flexion = StrengthValue::Grade(0.0);
+        let s = Strength {
+            knee_flexion: StrengthValue::Grade(0.0),
+            ..Strength::default()
+        };
         assert_eq!(s.group_factor(14), 0.0);
         assert!((s.group_factor(4) - 2.0 / 3.0).abs() < 1e-15);
         assert_eq!(s.group_factor(7), 1.0);

@@ -15,6 +15,9 @@
 //! lower extremity to study orthopaedic surgical procedures", IEEE Trans Biomed Eng 37:757-767,
 //! 1990. See `data/README.md`.
 
+// Index loops over fixed-size numeric arrays mirror the formulas (rows, coordinates, sides).
+#![allow(clippy::needless_range_loop)]
+
 pub mod assessment;
 pub mod curves;
 pub mod geometry;

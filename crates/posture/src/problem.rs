@@ -22,6 +22,7 @@
 //! * centre of mass definition, and COM ground projection = convex combination of the sole
 //!   corners moved inward by the margin (COM over the base of support with a margin);
 //! * orthosis laws; gauge: the feet's midpoint at the origin and their mean heading along x;
+//!   the heels at least [`MIN_STANCE_WIDTH`] apart sideways (legs do not cross);
 //! * ROM bounds on the coordinates (variable bounds).
 //!
 //! Cost: `sum a^2` over all activations + `w_d sum (M_passive / M_limit)^2` (optional discomfort
@@ -77,8 +78,14 @@ pub mod row {
     pub const ORTH: usize = 51;
     pub const GAUGE: usize = 53;
     pub const FRICTION: usize = 56;
-    pub const M: usize = 88;
+    /// Stance width: z_r - z_l >= MIN_STANCE_WIDTH (the feet do not cross or overlap).
+    pub const STANCE: usize = 88;
+    pub const M: usize = 89;
 }
+
+/// Smallest distance (m) between the heel midpoints of the two feet, sideways: the heels (about
+/// 5 cm wide) stay at least 3 cm apart, so the legs cannot cross.
+pub const MIN_STANCE_WIDTH: f64 = 0.08;
 
 /// Weight of the contact-force regularization (per squared body weight).
 pub const FORCE_REGULARIZATION: f64 = 1e-4;
@@ -356,10 +363,12 @@ impl Elements for PostureProblem {
             lower[r] = 0.0;
             upper[r] = 0.0;
         }
-        for r in row::FRICTION..row::M {
+        for r in row::FRICTION..row::STANCE {
             lower[r] = f64::NEG_INFINITY;
             upper[r] = 0.0;
         }
+        lower[row::STANCE] = MIN_STANCE_WIDTH;
+        upper[row::STANCE] = f64::INFINITY;
     }
     fn num_elements(&self) -> usize {
         self.elements.len()
@@ -468,7 +477,7 @@ impl Elements for PostureProblem {
             El::WrenchVars(s) => (row::WRENCH + 6 * s..row::WRENCH + 6 * s + 6).collect(),
             El::FootPose(s) => (row::POSE + 6 * s..row::POSE + 6 * s + 6).collect(),
             El::Bos { .. } => vec![row::BOS, row::BOS + 1, row::BOS_SUM],
-            El::Gauge => vec![row::GAUGE, row::GAUGE + 1, row::GAUGE + 2],
+            El::Gauge => vec![row::GAUGE, row::GAUGE + 1, row::GAUGE + 2, row::STANCE],
         }
     }
     fn eval_element<D: DualNum<Primitive = f64> + Copy>(
@@ -684,6 +693,7 @@ impl Elements for PostureProblem {
                 c[0] = x[0] + x[3];
                 c[1] = x[1] + x[4];
                 c[2] = x[2] + x[5];
+                c[3] = x[1] - x[4];
                 zero()
             }
         }

@@ -8,13 +8,23 @@ use crate::model::{
 };
 use crate::problem::{PostureProblem, row, var};
 use motus_nlp::ad::AutoDiff;
-use motus_nlp::{Iteration, Settings, Solution, Start, Status, ViolationKind};
+use motus_nlp::{HessianMode, Iteration, Settings, Solution, Start, Status, ViolationKind};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use utoipa::ToSchema;
+
+/// Default weight of the passive-discomfort term. On by default: with the activations alone the
+/// optimum rests on the passive range-of-motion limits and on rigid orthoses at almost no cost
+/// (e.g. rigid AFOs at neutral: cost < 1e-4 for a whole family of postures), an optimum that is
+/// flat, non-unique and slow to find; 0.1 (a passive moment at a joint's limit costs as much as
+/// 32 % activation of one group) makes resting on the end of range cost what the thesis intends.
+pub const DEFAULT_DISCOMFORT_WEIGHT: f64 = 0.1;
+
+/// Extra starts tried when none of the requested starts succeeds.
+pub const RESCUE_STARTS: usize = 3;
 
 /// SQP iteration limit per start.
 pub const MAX_ITERATIONS: usize = 3000;
@@ -26,10 +36,13 @@ pub struct SolveOptions {
     pub starts: usize,
     /// Start from an earlier solution (e.g. the previous point of a sweep).
     pub warm_start: Option<WarmStart>,
-    /// Weight of the passive-discomfort term of sect. 2.5.1 (0 = off).
+    /// Weight of the passive-discomfort term of sect. 2.5.1, `w sum (M_passive / M_limit)^2`
+    /// (0 = off; default [`DEFAULT_DISCOMFORT_WEIGHT`]).
     pub discomfort_weight: f64,
     /// Margin (m) by which the centre of mass must lie inside the base of support, 0 to 0.02.
     pub bos_margin_m: f64,
+    /// How the SQP gets the Lagrangian Hessian (exact by AD, or damped BFGS).
+    pub hessian: HessianMode,
 }
 
 impl Default for SolveOptions {
@@ -37,8 +50,9 @@ impl Default for SolveOptions {
         SolveOptions {
             starts: 1,
             warm_start: None,
-            discomfort_weight: 0.0,
+            discomfort_weight: DEFAULT_DISCOMFORT_WEIGHT,
             bos_margin_m: 0.01,
+            hessian: HessianMode::Exact,
         }
     }
 }
@@ -310,12 +324,19 @@ pub fn solve(
         return Ok(unsolved_result(&problem, "infeasible", reason));
     }
     let ad = AutoDiff::new(problem);
-    let starts = start_points(ad.elements(), options);
+    // The requested starts, then up to RESCUE_STARTS more spread-out ones used only while no
+    // start has succeeded (a single failed start is not yet evidence that no posture exists).
+    let starts = start_points(ad.elements(), options, options.starts + RESCUE_STARTS);
 
     let mut solutions: Vec<Solution> = Vec::new();
-    for start in starts {
+    for (k, start) in starts.into_iter().enumerate() {
+        if k >= options.starts && solutions.iter().any(|s| s.status.is_success()) {
+            break;
+        }
         let mut settings = Settings {
             cancel: control.cancel.clone(),
+            max_iterations: MAX_ITERATIONS,
+            hessian: options.hessian,
             ..Settings::default()
         };
         if let Some(limit) = control.time_limit {
@@ -408,7 +429,7 @@ impl Lcg {
     }
 }
 
-fn start_points(p: &PostureProblem, options: &SolveOptions) -> Vec<Start> {
+fn start_points(p: &PostureProblem, options: &SolveOptions, count: usize) -> Vec<Start> {
     let mut out = Vec::new();
     match &options.warm_start {
         Some(w) if w.x.len() == var::N => out.push(Start {
@@ -431,7 +452,7 @@ fn start_points(p: &PostureProblem, options: &SolveOptions) -> Vec<Start> {
     }
     let mut rng = Lcg(0x5eed_1234_abcd_0001);
     let b = &p.model.bounds;
-    for _ in 1..options.starts {
+    for _ in 1..count {
         let mut q = [0.0; 21];
         // Spread-out but plausible standing postures (deg): pelvis tilt/list/rotation, then per
         // leg hip flexion/adduction/rotation, knee, ankle, subtalar, then lumbar.
@@ -715,26 +736,6 @@ fn convex_hull(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     lower
 }
 
-#[cfg(test)]
-mod hull_tests {
-    use super::*;
-
-    #[test]
-    fn distance_inside_square_hull() {
-        let h = convex_hull(vec![
-            [0.0, 0.0],
-            [1.0, 0.0],
-            [0.5, 0.5],
-            [1.0, 1.0],
-            [0.0, 1.0],
-        ]);
-        assert_eq!(h.len(), 4);
-        assert!((inside_distance(&h, [0.5, 0.5]) - 0.5).abs() < 1e-12);
-        assert!((inside_distance(&h, [0.9, 0.5]) - 0.1).abs() < 1e-12);
-        assert!((inside_distance(&h, [1.2, 0.5]) + 0.2).abs() < 1e-12);
-    }
-}
-
 /// Builds the result of an NLP point.
 pub(crate) fn build_result(p: &PostureProblem, sol: &Solution) -> PostureResult {
     let warm = WarmStart {
@@ -993,4 +994,24 @@ fn joint_moments(p: &PostureProblem, x: &[f64]) -> Vec<(f64, f64, f64)> {
         out[i - 6].1 = m.passive_moment(i, x[i]);
     }
     out
+}
+
+#[cfg(test)]
+mod hull_tests {
+    use super::*;
+
+    #[test]
+    fn distance_inside_square_hull() {
+        let h = convex_hull(vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [0.5, 0.5],
+            [1.0, 1.0],
+            [0.0, 1.0],
+        ]);
+        assert_eq!(h.len(), 4);
+        assert!((inside_distance(&h, [0.5, 0.5]) - 0.5).abs() < 1e-12);
+        assert!((inside_distance(&h, [0.9, 0.5]) - 0.1).abs() < 1e-12);
+        assert!((inside_distance(&h, [1.2, 0.5]) + 0.2).abs() < 1e-12);
+    }
 }
