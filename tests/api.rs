@@ -1010,7 +1010,7 @@ fn server_sent_events_stream_progress_and_final_state() {
     let s = Server::start();
     let j = submit(
         &s,
-        json!({"kind": "diagnostic", "input": {"steps": 8, "step_ms": 150}}),
+        json!({"kind": "diagnostic", "input": {"steps": 12, "step_ms": 150}}),
     );
     let id = j["id"].as_i64().unwrap();
     let events = read_sse(&s, &format!("/api/v1/jobs/{id}/events"));
