@@ -620,28 +620,40 @@ fn diagnose(p: &PostureProblem, a: &Assessment, sol: &Solution) -> String {
             m.leg_length_difference.abs() * 1000.0
         ));
     }
-    // Which requirement failed.
-    let mut failed = "the body cannot be held in static equilibrium".to_string();
-    if let Some(v) = sol.worst_violations.first() {
-        failed = match v.kind {
-            ViolationKind::Constraint(r) if (row::BOS..=row::BOS_SUM).contains(&r) => {
-                "keeps the centre of mass off the feet".into()
+    // Which requirement failed: (clause, is it the centre of mass over the feet).
+    let mut failed = (
+        "the body cannot be held in static equilibrium".to_string(),
+        false,
+    );
+    if let Some(v) = sol.worst_violations.first()
+        && let ViolationKind::Constraint(r) = v.kind
+    {
+        {
+            if r < 6
+                || (row::COM..=row::BOS_SUM).contains(&r)
+                || (row::WRENCH..row::POSE).contains(&r)
+            {
+                failed = (
+                    "the centre of mass cannot be brought over the feet".into(),
+                    true,
+                );
+            } else if r < 21 {
+                failed = (
+                    format!("the muscles cannot hold the {}", coordinate_phrase(r)),
+                    false,
+                );
+            } else if (row::POSE..row::COM).contains(&r) {
+                failed = (
+                    "both feet cannot be placed flat on their support".into(),
+                    false,
+                );
+            } else if (row::ORTH..row::GAUGE).contains(&r) {
+                failed = (
+                    "the orthosis cannot be worn in any balanced posture".into(),
+                    false,
+                );
             }
-            ViolationKind::Constraint(r) if r < 6 => "keeps the centre of mass off the feet".into(),
-            ViolationKind::Constraint(r) if r < 21 => {
-                format!(
-                    "leaves the {} without enough muscle strength to hold it",
-                    coordinate_phrase(r)
-                )
-            }
-            ViolationKind::Constraint(r) if (row::POSE..row::COM).contains(&r) => {
-                "makes it impossible to stand with both feet flat on the floor".into()
-            }
-            ViolationKind::Constraint(r) if (row::ORTH..row::GAUGE).contains(&r) => {
-                "conflicts with the orthosis".into()
-            }
-            _ => failed,
-        };
+        }
     }
     if sol.status != Status::Infeasible {
         let status = sol.status.as_str().replace('_', " ");
@@ -655,19 +667,14 @@ fn diagnose(p: &PostureProblem, a: &Assessment, sol: &Solution) -> String {
             features.join("; ")
         );
     }
-    if features.is_empty() {
-        format!("no standing posture satisfies the model: it {failed}")
-    } else {
-        let verb_fix = failed
-            .strip_prefix("keeps ")
-            .map(|r| format!("keep{} {r}", if features.len() == 1 { "s" } else { "" }));
-        match verb_fix {
-            Some(v) => format!("{} {v}", features.join(" and ")),
-            None => format!(
-                "{}: no standing posture exists that avoids this, it {failed}",
-                features.join(" and ")
-            ),
-        }
+    match (features.is_empty(), failed.1) {
+        (true, _) => format!("no standing posture exists: {}", failed.0),
+        (false, true) => format!(
+            "{} keep{} the centre of mass off the feet",
+            features.join(" and "),
+            if features.len() == 1 { "s" } else { "" }
+        ),
+        (false, false) => format!("{}: {}", features.join(" and "), failed.0),
     }
 }
 

@@ -552,3 +552,25 @@ fn multistart_reports_distinct_optima_best_first() {
         r.optima.iter().map(|o| o.starts).sum::<usize>() <= 4 + motus_posture::solve::RESCUE_STARTS
     );
 }
+
+#[test]
+fn severe_contractures_and_weakness_end_infeasible_with_a_clinical_reason() {
+    let mut a = Assessment::typical_adult(75.0, 1.78);
+    for rom in [&mut a.rom_deg.right, &mut a.rom_deg.left] {
+        rom.knee_extension_max = -60.0;
+        rom.hip_extension_max = -40.0;
+        rom.ankle_dorsiflexion_max = -20.0;
+    }
+    for s in [&mut a.strength.right, &mut a.strength.left] {
+        s.knee_extension = StrengthValue::Grade(2.0);
+        s.plantarflexion = StrengthValue::Grade(2.0);
+    }
+    let r = solve(&a, &SolveOptions::default(), &mut Control::default()).unwrap();
+    assert_eq!(r.status, "infeasible");
+    let reason = r.reason.unwrap();
+    assert!(
+        reason.contains("knee flexion contracture of 60 deg on both sides"),
+        "{reason}"
+    );
+    assert!(reason.contains("centre of mass off the feet"), "{reason}");
+}
