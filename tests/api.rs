@@ -708,6 +708,15 @@ fn jobs_run_fail_cancel_and_serve_results() {
             .unwrap()
             .contains("internal solver error")
     );
+    let log = s.log.lock().unwrap().clone();
+    assert!(
+        log.contains("panic (message logged at debug level)"),
+        "{log}"
+    );
+    assert!(
+        !log.contains("diagnostic panic at step"),
+        "panic message (may hold clinical values) logged"
+    );
     let slow = s.wait_job(t, slow["id"].as_i64().unwrap(), Duration::from_secs(20));
     assert_eq!(slow["status"], "failed");
     assert!(

@@ -125,8 +125,8 @@ impl Model for Posture {
         match motus_render::posture::posture_svg_from_result(result, Some(input)) {
             Ok(svg) => Some(svg),
             Err(e) => {
-                // Field path and message only: no values.
-                tracing::warn!(field = %e.field, error = %e.message, "posture figure not drawn");
+                // The field path only: the message may quote a value of the result.
+                tracing::warn!(field = %e.field, "posture figure not drawn");
                 None
             }
         }
