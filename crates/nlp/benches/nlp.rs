@@ -14,6 +14,37 @@ struct Row {
     variables: usize,
     solution: Solution,
     reference: Option<f64>,
+    /// Best wall-clock and CPU seconds over the repetitions.
+    seconds: f64,
+    cpu_seconds: f64,
+}
+
+/// CPU time of this thread in seconds (Linux `schedstat`), so that the figures mean something
+/// on a machine shared with other jobs; `NaN` where unavailable.
+fn thread_cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| {
+            s.split_whitespace()
+                .next()
+                .and_then(|v| v.parse::<f64>().ok())
+        })
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+/// Solves `repeat` times; returns the last solution and the best wall and CPU times.
+fn timed(repeat: usize, mut run: impl FnMut() -> Solution) -> (Solution, f64, f64) {
+    let (mut best_wall, mut best_cpu) = (f64::INFINITY, f64::INFINITY);
+    let mut last = None;
+    for _ in 0..repeat.max(1) {
+        let c0 = thread_cpu_seconds();
+        let s = run();
+        let cpu = thread_cpu_seconds() - c0;
+        best_wall = best_wall.min(s.seconds);
+        best_cpu = best_cpu.min(cpu);
+        last = Some(s);
+    }
+    (last.unwrap(), best_wall, best_cpu)
 }
 
 fn json_number(v: f64) -> String {
@@ -46,14 +77,15 @@ fn main() {
         let s = &r.solution;
         if json {
             println!(
-                "{{\"problem\":\"{}\",\"variables\":{},\"status\":\"{}\",\"iterations\":{},\"objective\":{},\"kkt\":{},\"seconds\":{},\"qp_solves\":{},\"newton_steps\":{},\"eqp_steps\":{}}}",
+                "{{\"problem\":\"{}\",\"variables\":{},\"status\":\"{}\",\"iterations\":{},\"objective\":{},\"kkt\":{},\"seconds\":{},\"cpu_seconds\":{},\"qp_solves\":{},\"newton_steps\":{},\"eqp_steps\":{}}}",
                 r.problem,
                 r.variables,
                 s.status.as_str(),
                 s.iterations,
                 json_number(s.objective),
                 json_number(s.kkt.max()),
-                json_number(s.seconds),
+                json_number(r.seconds),
+                json_number(r.cpu_seconds),
                 s.qp_solves,
                 s.newton_steps,
                 s.eqp_steps
@@ -63,7 +95,7 @@ fn main() {
                 format!("{:.1e}", (s.objective - f).abs() / f.abs().max(1.0))
             });
             println!(
-                "{:<16} {:>7} {:<17} {:>5} {:>4} {:>4} {:>4} {:>20.12e} {:>8} {:>9.1e} {:>10.3}",
+                "{:<16} {:>7} {:<17} {:>5} {:>4} {:>4} {:>4} {:>20.12e} {:>8} {:>9.1e} {:>10.3} {:>10.3}",
                 r.problem,
                 r.variables,
                 s.status.as_str(),
@@ -74,7 +106,8 @@ fn main() {
                 s.objective,
                 err,
                 s.kkt.max(),
-                s.seconds * 1e3
+                r.seconds * 1e3,
+                r.cpu_seconds * 1e3
             );
         }
     };
@@ -95,6 +128,7 @@ fn main() {
         );
     }
     let mut hs_seconds = 0.0;
+    let mut hs_cpu = 0.0;
     if !has("--large-only") {
         for p in hs::all() {
             let name = p.name();
@@ -105,13 +139,17 @@ fn main() {
                 ..Default::default()
             };
             let problem = AutoDiff::new(p);
-            let solution = sqp::solve(&problem, &start, &settings, &mut |_| {});
-            hs_seconds += solution.seconds;
+            let (solution, seconds, cpu_seconds) =
+                timed(5, || sqp::solve(&problem, &start, &settings, &mut |_| {}));
+            hs_seconds += seconds;
+            hs_cpu += cpu_seconds;
             let row = Row {
                 problem: name,
                 variables: n,
                 solution,
                 reference,
+                seconds,
+                cpu_seconds,
             };
             print(&row);
             rows.push(row);
@@ -127,15 +165,20 @@ fn main() {
             };
             let n = start.x.len();
             let problem = AutoDiff::new(cp);
-            let solution = sqp::solve(&problem, &start, &settings, &mut |_| {});
+            let repeat = if n <= 20_000 { 3 } else { 1 };
+            let (solution, seconds, cpu_seconds) = timed(repeat, || {
+                sqp::solve(&problem, &start, &settings, &mut |_| {})
+            });
             let row = Row {
                 problem: format!("cartpole_{n}"),
                 variables: n,
                 solution,
                 reference: None,
+                seconds,
+                cpu_seconds,
             };
             print(&row);
-            large.push((n, row.solution.seconds, row.solution.status));
+            large.push((n, seconds, cpu_seconds, row.solution.status));
             rows.push(row);
         }
     }
@@ -147,15 +190,17 @@ fn main() {
             .count();
         if hs_count > 0 {
             println!(
-                "\nHS: {hs_ok}/{hs_count} solved, total solve time {:.1} ms (target < 50 ms)",
-                hs_seconds * 1e3
+                "\nHS: {hs_ok}/{hs_count} solved, total solve time {:.1} ms wall, {:.1} ms CPU (best of 5 each; target < 50 ms)",
+                hs_seconds * 1e3,
+                hs_cpu * 1e3
             );
         }
-        for (n, seconds, status) in large {
+        for (n, seconds, cpu, status) in large {
             println!(
-                "cartpole {n:>7} variables: {:>8.3} s, {:>7.2} us per variable ({})",
+                "cartpole {n:>7} variables: {:>8.3} s wall, {:>8.3} s CPU, {:>7.2} us CPU per variable ({})",
                 seconds,
-                seconds / n as f64 * 1e6,
+                cpu,
+                cpu / n as f64 * 1e6,
                 status.as_str()
             );
         }

@@ -34,4 +34,5 @@ fn main() {
         sol.seconds,
         sol.message
     );
+    println!("timing {:?}", sol.timing);
 }

@@ -79,6 +79,18 @@ pub struct AutoDiff<E: Elements> {
     hess_pos: Vec<usize>,
     max_vars: usize,
     max_cons: usize,
+    /// Offsets of each element's dense `k x k` block in the Hessian cache.
+    block_ptr: Vec<usize>,
+    hessian_cache: std::sync::Mutex<Option<HessianCache>>,
+}
+
+/// Local Lagrangian Hessians of every element at one `(x, sigma, lambda)`.
+struct HessianCache {
+    x: Vec<f64>,
+    sigma: f64,
+    lambda: Vec<f64>,
+    blocks: Vec<f64>,
+    computed: Vec<bool>,
 }
 
 impl<E: Elements> AutoDiff<E> {
@@ -143,7 +155,14 @@ impl<E: Elements> AutoDiff<E> {
             jac_ptr.push(jac_pos.len());
             hess_ptr.push(hess_pos.len());
         }
+        let mut block_ptr = vec![0];
+        for e in 0..ne {
+            let k = var_ptr[e + 1] - var_ptr[e];
+            block_ptr.push(block_ptr[e] + k * k);
+        }
         AutoDiff {
+            block_ptr,
+            hessian_cache: std::sync::Mutex::new(None),
             elements,
             n,
             m,
@@ -274,7 +293,45 @@ impl<E: Elements> AutoDiff<E> {
 
     /// Calls `visit(e, local_hessian)` with each element's dense local Lagrangian Hessian
     /// (`k x k`, row-major, symmetric).
+    /// Like [`Self::compute_element_hessians`], but reuses the local Hessians of the last call
+    /// at the same `(x, sigma, lambda)`: the solver asks for the exact and the convexified
+    /// Hessian at the same point, and the AD pass is the expensive part of both.
     fn element_hessians(
+        &self,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        mut visit: impl FnMut(usize, &[f64]),
+    ) {
+        let mut cache = self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner());
+        let hit = cache
+            .as_ref()
+            .is_some_and(|c| c.sigma == sigma && c.x == x && c.lambda == lambda);
+        if !hit {
+            let mut blocks = Vec::with_capacity(self.block_ptr[self.block_ptr.len() - 1]);
+            let mut computed = vec![false; self.elements.num_elements()];
+            blocks.resize(self.block_ptr[self.block_ptr.len() - 1], 0.0);
+            self.compute_element_hessians(x, sigma, lambda, |e, h| {
+                blocks[self.block_ptr[e]..self.block_ptr[e + 1]].copy_from_slice(h);
+                computed[e] = true;
+            });
+            *cache = Some(HessianCache {
+                x: x.to_vec(),
+                sigma,
+                lambda: lambda.to_vec(),
+                blocks,
+                computed,
+            });
+        }
+        let c = cache.as_ref().expect("filled above");
+        for e in 0..self.elements.num_elements() {
+            if c.computed[e] {
+                visit(e, &c.blocks[self.block_ptr[e]..self.block_ptr[e + 1]]);
+            }
+        }
+    }
+
+    fn compute_element_hessians(
         &self,
         x: &[f64],
         sigma: f64,

@@ -17,5 +17,5 @@ pub mod sqp;
 
 pub use problem::Problem;
 pub use settings::{HessianMode, Settings, Start};
-pub use solution::{Iteration, KktResiduals, Solution, Status, Violation, ViolationKind};
+pub use solution::{Iteration, KktResiduals, Solution, Status, Timing, Violation, ViolationKind};
 pub mod problems;

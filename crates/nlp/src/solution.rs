@@ -79,6 +79,21 @@ pub enum ViolationKind {
     Bound(usize),
 }
 
+/// Where the time of a solve went (seconds), for benchmarks and tuning.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Timing {
+    /// Clarabel QP solves (setup and interior-point iterations).
+    pub qp: f64,
+    /// Sparse LDL' factorizations and solves of equality-constrained QPs.
+    pub eqp: f64,
+    /// Objective and constraint values.
+    pub functions: f64,
+    /// Gradient and Jacobian.
+    pub derivatives: f64,
+    /// Lagrangian Hessian (exact and convexified).
+    pub hessian: f64,
+}
+
 /// The result of a solve.
 #[derive(Debug, Clone)]
 pub struct Solution {
@@ -105,4 +120,5 @@ pub struct Solution {
     /// Number of iterations whose QP was solved by equality-constrained QPs on a working set
     /// (one sparse factorization each) instead of by Clarabel.
     pub eqp_steps: usize,
+    pub timing: Timing,
 }

@@ -30,6 +30,10 @@ pub struct ScaledProblem<'a, P: Problem + ?Sized> {
     pub hess_cols: Vec<usize>,
     /// Function evaluations so far (objective/constraint passes), for the report.
     pub evaluations: std::cell::Cell<usize>,
+    /// Seconds spent in function values, first derivatives and Hessians.
+    pub function_seconds: std::cell::Cell<f64>,
+    pub derivative_seconds: std::cell::Cell<f64>,
+    pub hessian_seconds: std::cell::Cell<f64>,
 }
 
 /// Function values and first derivatives at one point (scaled).
@@ -73,6 +77,9 @@ impl<'a, P: Problem + ?Sized> ScaledProblem<'a, P> {
             hess_rows,
             hess_cols,
             evaluations: std::cell::Cell::new(0),
+            function_seconds: std::cell::Cell::new(0.0),
+            derivative_seconds: std::cell::Cell::new(0.0),
+            hessian_seconds: std::cell::Cell::new(0.0),
         }
     }
 
@@ -122,7 +129,10 @@ impl<'a, P: Problem + ?Sized> ScaledProblem<'a, P> {
     /// Evaluates scaled objective and constraints at `p.x`.
     pub fn eval_values(&self, p: &mut Point) {
         self.evaluations.set(self.evaluations.get() + 1);
+        let t = std::time::Instant::now();
         p.f = self.problem.objective_and_constraints(&p.x, &mut p.g) * self.objective_scale;
+        self.function_seconds
+            .set(self.function_seconds.get() + t.elapsed().as_secs_f64());
         for (gi, s) in p.g.iter_mut().zip(&self.constraint_scale) {
             *gi *= s;
         }
@@ -131,8 +141,11 @@ impl<'a, P: Problem + ?Sized> ScaledProblem<'a, P> {
 
     /// Evaluates scaled gradient and Jacobian at `p.x`.
     pub fn eval_derivatives(&self, p: &mut Point) {
+        let t = std::time::Instant::now();
         self.problem
             .gradient_and_jacobian(&p.x, &mut p.grad, &mut p.jac);
+        self.derivative_seconds
+            .set(self.derivative_seconds.get() + t.elapsed().as_secs_f64());
         for v in p.grad.iter_mut() {
             *v *= self.objective_scale;
         }
@@ -181,21 +194,23 @@ impl<'a, P: Problem + ?Sized> ScaledProblem<'a, P> {
 
     /// Lagrangian Hessian of the scaled problem at scaled multipliers `lambda`.
     pub fn hessian(&self, x: &[f64], lambda: &[f64], convexify: bool, values: &mut [f64]) -> bool {
+        let t = std::time::Instant::now();
         let sl: Vec<f64> = lambda
             .iter()
             .zip(&self.constraint_scale)
             .map(|(l, s)| l * s)
             .collect();
-        if convexify
+        let convexified = convexify
             && self
                 .problem
-                .convexified_hessian_values(x, self.objective_scale, &sl, values)
-        {
-            return true;
+                .convexified_hessian_values(x, self.objective_scale, &sl, values);
+        if !convexified {
+            self.problem
+                .hessian_values(x, self.objective_scale, &sl, values);
         }
-        self.problem
-            .hessian_values(x, self.objective_scale, &sl, values);
-        false
+        self.hessian_seconds
+            .set(self.hessian_seconds.get() + t.elapsed().as_secs_f64());
+        convexified
     }
 
     /// Unscaled constraint multipliers from scaled ones.

@@ -327,20 +327,19 @@ impl QpBuilder {
             .collect();
         let tol = input.tolerance;
         let settings = DefaultSettingsBuilder::default()
-            .verbose(std::env::var_os("MOTUS_QP_VERBOSE").is_some())
+            .verbose(false)
             .tol_gap_abs(tol)
             .tol_gap_rel(tol)
             .tol_feas(tol)
             .max_iter(200)
             .time_limit(input.time_limit.max(1e-3))
             .presolve_enable(false)
-            .iterative_refinement_max_iter(
-                std::env::var("MOTUS_QP_REFINE")
-                    .ok()
-                    .and_then(|v| v.parse().ok())
-                    .unwrap_or(3),
-            )
-            .equilibrate_enable(std::env::var_os("MOTUS_QP_NOEQUIL").is_none())
+            // Iterative refinement of each KKT solve costs about as much as the factorization;
+            // on large QPs it is skipped while the QP tolerance is loose (far from the
+            // solution): cart-pole 10k 2.5 s -> 1.7 s CPU. Small QPs keep it: without it the
+            // HS set needed 481 instead of 461 iterations.
+            .iterative_refinement_enable(tol < 1e-7 || form.num_qp_vars < 1000)
+            .iterative_refinement_max_iter(3)
             .build()
             .expect("valid Clarabel settings");
         self.solves += 1;

@@ -26,7 +26,7 @@ use super::qp::{QpBuilder, QpInput, QpOutput, QpStatus};
 use super::residuals::{kkt, worst_violations};
 use crate::problem::Problem;
 use crate::settings::{HessianMode, Settings, Start};
-use crate::solution::{Iteration, KktResiduals, Solution, Status};
+use crate::solution::{Iteration, KktResiduals, Solution, Status, Timing};
 
 /// Invalid input to [`solve`]: names the field and the limit it breaks.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -221,6 +221,7 @@ pub fn solve<P: Problem + ?Sized>(
             qp_solves: 0,
             newton_steps: 0,
             eqp_steps: 0,
+            timing: Timing::default(),
         };
     }
     let mut sp = ScaledProblem::new(problem);
@@ -269,6 +270,8 @@ struct Sqp<'s, 'p, P: Problem + ?Sized> {
     eqp: Option<(ActiveSet, f64)>,
     /// Inertia-correction shift of the last EQP step.
     last_delta: f64,
+    qp_seconds: f64,
+    eqp_seconds: f64,
     /// Violation at each consecutive elastic iterate (for the stagnation test).
     elastic_history: Vec<f64>,
     /// Solve the next subproblem by Clarabel (after an EQP step the line search cut short).
@@ -329,6 +332,8 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             last_delta: 0.0,
             force_qp: false,
             elastic_history: Vec::new(),
+            qp_seconds: 0.0,
+            eqp_seconds: 0.0,
             hessian_current: false,
             newton_steps: 0,
             eqp_steps: 0,
@@ -510,7 +515,10 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 values,
                 shift: delta,
             };
-            match solve_eqp(sp, &self.point, &g, &w, &h, &mut self.factorizations, true) {
+            let t = Instant::now();
+            let outcome = solve_eqp(sp, &self.point, &g, &w, &h, &mut self.factorizations, true);
+            self.eqp_seconds += t.elapsed().as_secs_f64();
+            match outcome {
                 Eqp::Step(step) => {
                     self.elastic = false;
                     self.eqp = Some((w, delta));
@@ -757,7 +765,9 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             tolerance: tol,
             time_limit: time_left,
         };
+        let t = Instant::now();
         let out = self.qp.solve(&input, rho, feasibility);
+        self.qp_seconds += t.elapsed().as_secs_f64();
         if self.verbose {
             eprintln!(
                 "     qp: {:?} {} interior-point iterations",
@@ -985,6 +995,13 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             qp_solves: self.qp.solves,
             newton_steps: self.newton_steps,
             eqp_steps: self.eqp_steps,
+            timing: Timing {
+                qp: self.qp_seconds,
+                eqp: self.eqp_seconds,
+                functions: sp.function_seconds.get(),
+                derivatives: sp.derivative_seconds.get(),
+                hessian: sp.hessian_seconds.get(),
+            },
         }
     }
 }
