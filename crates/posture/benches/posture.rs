@@ -28,7 +28,10 @@ fn derivative_evaluation(adult: &Assessment) {
     let mut h = vec![0.0; ad.hessian_structure().len()];
     let lambda = vec![0.1; m];
     let mut times = (Vec::new(), Vec::new(), Vec::new());
-    for _ in 0..50 {
+    let mut x = x;
+    for k in 0..50 {
+        // A new point every time (the AD adapter may cache an evaluation at the same point).
+        x[0] += 1e-9 * (k as f64 + 1.0);
         let t = Instant::now();
         ad.objective(&x);
         ad.constraints(&x, &mut c);
@@ -51,6 +54,94 @@ fn derivative_evaluation(adult: &Assessment) {
     );
 }
 
+/// Splits one default solve's time between model callbacks and the solver itself.
+fn time_split(adult: &Assessment) {
+    use motus_nlp::Problem;
+    use motus_nlp::ad::AutoDiff;
+    use motus_posture::model::Model;
+    use motus_posture::problem::PostureProblem;
+    use std::cell::Cell;
+    struct Timed<'a, P: Problem> {
+        p: &'a P,
+        t: Cell<f64>,
+        hess: Cell<f64>,
+    }
+    impl<P: Problem> Timed<'_, P> {
+        fn time<R>(&self, f: impl FnOnce() -> R) -> R {
+            let t = Instant::now();
+            let r = f();
+            self.t.set(self.t.get() + t.elapsed().as_secs_f64());
+            r
+        }
+    }
+    impl<P: Problem> Problem for Timed<'_, P> {
+        fn num_variables(&self) -> usize {
+            self.p.num_variables()
+        }
+        fn num_constraints(&self) -> usize {
+            self.p.num_constraints()
+        }
+        fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+            self.p.variable_bounds(l, u)
+        }
+        fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+            self.p.constraint_bounds(l, u)
+        }
+        fn objective(&self, x: &[f64]) -> f64 {
+            self.time(|| self.p.objective(x))
+        }
+        fn gradient(&self, x: &[f64], g: &mut [f64]) {
+            self.time(|| self.p.gradient(x, g))
+        }
+        fn constraints(&self, x: &[f64], v: &mut [f64]) {
+            self.time(|| self.p.constraints(x, v))
+        }
+        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+            self.p.jacobian_structure()
+        }
+        fn jacobian_values(&self, x: &[f64], v: &mut [f64]) {
+            self.time(|| self.p.jacobian_values(x, v))
+        }
+        fn hessian_structure(&self) -> Vec<(usize, usize)> {
+            self.p.hessian_structure()
+        }
+        fn hessian_values(&self, x: &[f64], s: f64, l: &[f64], v: &mut [f64]) {
+            let t = Instant::now();
+            self.time(|| self.p.hessian_values(x, s, l, v));
+            self.hess.set(self.hess.get() + t.elapsed().as_secs_f64());
+        }
+        fn convexified_hessian_values(&self, x: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> bool {
+            let t = Instant::now();
+            let r = self.time(|| self.p.convexified_hessian_values(x, s, l, v));
+            self.hess.set(self.hess.get() + t.elapsed().as_secs_f64());
+            r
+        }
+    }
+    let p = PostureProblem::new(Model::new(adult), 0.1, 0.01);
+    let start = motus_nlp::Start {
+        x: p.default_start(),
+        ..Default::default()
+    };
+    let ad = AutoDiff::new(p);
+    let timed = Timed {
+        p: &ad,
+        t: Cell::new(0.0),
+        hess: Cell::new(0.0),
+    };
+    let t = Instant::now();
+    let sol = motus_nlp::sqp::solve(&timed, &start, &motus_nlp::Settings::default(), &mut |_| {});
+    let total = t.elapsed().as_secs_f64();
+    println!(
+        "time split of one solve ({} iterations, {}): total {:.1} ms, model callbacks {:.1} ms (of which Hessians {:.1} ms), solver {:.1} ms",
+        sol.iterations,
+        sol.status.as_str(),
+        1e3 * total,
+        1e3 * timed.t.get(),
+        1e3 * timed.hess.get(),
+        1e3 * (total - timed.t.get())
+    );
+}
+
 fn main() {
     let repeats: usize = std::env::var("POSTURE_BENCH_REPEATS")
         .ok()
@@ -58,6 +149,7 @@ fn main() {
         .unwrap_or(5);
     let adult = Assessment::typical_adult(75.0, 1.78);
     derivative_evaluation(&adult);
+    time_split(&adult);
 
     let mut single = Vec::new();
     let mut iterations = 0;

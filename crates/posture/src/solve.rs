@@ -26,7 +26,11 @@ pub const DEFAULT_DISCOMFORT_WEIGHT: f64 = 0.1;
 /// Extra starts tried when none of the requested starts succeeds.
 pub const RESCUE_STARTS: usize = 3;
 
-/// SQP iteration limit per start.
+/// SQP iteration limit of the starts after the first (multistart and rescue starts): a spread-out
+/// start that has not converged by then is dropped rather than allowed to dominate the run time.
+pub const MAX_ITERATIONS_EXTRA_START: usize = 300;
+
+/// SQP iteration limit of the first start.
 pub const MAX_ITERATIONS: usize = 3000;
 
 /// Options of a posture solve.
@@ -335,7 +339,11 @@ pub fn solve(
         }
         let mut settings = Settings {
             cancel: control.cancel.clone(),
-            max_iterations: MAX_ITERATIONS,
+            max_iterations: if k == 0 {
+                MAX_ITERATIONS
+            } else {
+                MAX_ITERATIONS_EXTRA_START
+            },
             hessian: options.hessian,
             ..Settings::default()
         };
