@@ -1,0 +1,153 @@
+//! Benchmark: a 41-point orthosis sweep (right rigid AFO from -10 to +10 deg in 0.5 deg steps)
+//! as a study, end to end through the service: HTTP request, study points, job queue, warm
+//! started posture solves, result storage. Target: under 1 s (issue 5 item 1).
+//!
+//! Run: `cargo run --release --example study_sweep` (prints the figures; no assertion on time).
+//! Starts the server in-process on a free 127.0.0.1 port with a temporary data dir and 2
+//! workers (this machine's cores).
+
+use std::net::TcpListener;
+use std::time::{Duration, Instant};
+
+use motus::config::Config;
+use serde_json::{Value, json};
+
+fn main() {
+    let port = TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let dir = std::env::temp_dir().join(format!("motus-bench-study-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = Config {
+        bind: format!("127.0.0.1:{port}"),
+        data_dir: dir.clone(),
+        database_url: None,
+        workers: Some(2),
+        job_time_limit_s: 300.0,
+        log: "warn".into(),
+        static_dir: "static".into(),
+        max_body_bytes: 1 << 20,
+        diagnostics: false,
+    };
+    std::thread::spawn(move || {
+        let rt = tokio::runtime::Runtime::new().unwrap();
+        if let Err(e) = rt.block_on(motus::server::serve(cfg)) {
+            eprintln!("server failed: {e}");
+            std::process::exit(1);
+        }
+    });
+    let base = format!("http://127.0.0.1:{port}");
+    let agent: ureq::Agent = ureq::Agent::config_builder()
+        .http_status_as_error(false)
+        .build()
+        .into();
+    let t0 = Instant::now();
+    while agent.get(format!("{base}/health")).call().is_err() {
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "server did not start"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let token = std::fs::read_to_string(dir.join("admin-token"))
+        .unwrap()
+        .trim()
+        .to_string();
+    let call = |method: &str, path: &str, body: Option<Value>| -> (u16, Value) {
+        let req = ureq::http::Request::builder()
+            .method(method)
+            .uri(format!("{base}{path}"))
+            .header("Authorization", format!("Bearer {token}"))
+            .header("Content-Type", "application/json");
+        let resp = match body {
+            Some(b) => agent.run(req.body(b.to_string()).unwrap()),
+            None => agent.run(req.body(()).unwrap()),
+        }
+        .unwrap();
+        let status = resp.status().as_u16();
+        let text = resp.into_body().read_to_string().unwrap_or_default();
+        (status, serde_json::from_str(&text).unwrap_or(Value::Null))
+    };
+
+    let (_, models) = call("GET", "/api/v1/models", None);
+    if !models
+        .as_array()
+        .is_some_and(|m| m.iter().any(|m| m["kind"] == "posture"))
+    {
+        println!(
+            "study_sweep: the posture model is not registered in this server; nothing to measure"
+        );
+        return;
+    }
+    let (_, p) = call(
+        "POST",
+        "/api/v1/patients",
+        Some(json!({"external_id": "BENCH"})),
+    );
+    let pid = p["id"].as_i64().unwrap();
+    let (_, a) = call(
+        "POST",
+        &format!("/api/v1/patients/{pid}/assessments"),
+        Some(json!({"data": {"anthropometry": {"mass_kg": 72.0, "height_m": 1.76}}})),
+    );
+    let aid = a["id"].as_i64().unwrap();
+    let body = json!({
+        "model": "posture", "assessment_id": aid,
+        "overrides": {"orthoses": {"right": {"type": "rigid_afo", "angle_deg": 0}}},
+        "sweep": [{"path": "orthoses.right.angle_deg", "from": -10, "to": 10, "step": 0.5}],
+    });
+    let mut walls = Vec::new();
+    let mut last = Value::Null;
+    for run in 0..3 {
+        let t = Instant::now();
+        let (status, s) = call("POST", "/api/v1/studies", Some(body.clone()));
+        assert_eq!(status, 202, "{s}");
+        let id = s["id"].as_i64().unwrap();
+        let study = loop {
+            let (_, s) = call("GET", &format!("/api/v1/studies/{id}"), None);
+            if !matches!(s["status"].as_str(), Some("queued" | "running")) {
+                break s;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        };
+        let wall = t.elapsed().as_secs_f64();
+        println!(
+            "run {run}: {} points, status {}, {} succeeded, wall {:.3} s",
+            study["progress"]["total"], study["status"], study["progress"]["succeeded"], wall
+        );
+        walls.push(wall);
+        last = study;
+    }
+    walls.sort_by(f64::total_cmp);
+    println!(
+        "41-point orthosis sweep: median wall time {:.3} s (target < 1 s), min {:.3} s",
+        walls[1], walls[0]
+    );
+    // Solver time per point, warm-started or not (from each point's job result).
+    let mut warm = Vec::new();
+    let mut cold = Vec::new();
+    for row in last["rows"].as_array().unwrap() {
+        let (_, job) = call("GET", &format!("/api/v1/jobs/{}", row["job_id"]), None);
+        if let Some(sec) = job["result"]["solver"]["seconds"].as_f64() {
+            if row["warm_start_from"].is_null() {
+                cold.push(sec);
+            } else {
+                warm.push(sec);
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied()
+    };
+    println!(
+        "solver time per point: warm-started median {:?} ms over {} points, cold median {:?} ms over {}",
+        median(&mut warm).map(|s| (s * 1e4).round() / 10.0),
+        warm.len(),
+        median(&mut cold).map(|s| (s * 1e4).round() / 10.0),
+        cold.len()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

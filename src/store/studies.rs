@@ -1,0 +1,236 @@
+//! Studies and their points (see `crate::studies` for what they mean). A point's job is a normal
+//! row of `jobs`; this module only links points to jobs and reads them back together.
+
+use serde_json::Value;
+
+use super::{Db, Result};
+
+/// A new study with its points.
+pub struct NewStudy<'a> {
+    pub org_id: i64,
+    pub model: &'a str,
+    pub patient_id: Option<i64>,
+    pub assessment_id: Option<i64>,
+    pub request: &'a Value,
+    pub base_input: &'a Value,
+    pub options: &'a Value,
+    pub paths: &'a [String],
+    pub shape: &'a [usize],
+    pub time_limit_s: f64,
+    pub token_id: i64,
+    /// Per point (row-major): its swept values and its continuation parent.
+    pub points: &'a [(Vec<f64>, Option<usize>)],
+}
+
+/// A stored study (without its points).
+#[derive(Debug, Clone, sqlx::FromRow)]
+pub struct StudyRow {
+    pub id: i64,
+    pub org_id: i64,
+    pub model: String,
+    pub patient_id: Option<i64>,
+    pub assessment_id: Option<i64>,
+    pub request: String,
+    pub base_input: String,
+    pub options: String,
+    pub paths: String,
+    pub shape: String,
+    pub time_limit_s: f64,
+    pub cancelled: bool,
+    pub created_by: Option<i64>,
+    pub created_at: String,
+}
+
+/// A point joined with its job (if it has one yet).
+#[derive(Debug, Clone, sqlx::FromRow)]
+pub struct PointRow {
+    pub idx: i64,
+    pub point_values: String,
+    pub parent_idx: Option<i64>,
+    pub job_id: Option<i64>,
+    pub warm_from_job: Option<i64>,
+    pub status: Option<String>,
+    pub result: Option<String>,
+    pub reason: Option<String>,
+}
+
+/// A point whose parent has finished (or that has none) and that has no job yet.
+#[derive(Debug, Clone, Copy, sqlx::FromRow)]
+pub struct ReadyPoint {
+    pub study_id: i64,
+    pub idx: i64,
+}
+
+const STUDY_COLS: &str = "id, org_id, model, patient_id, assessment_id, request, base_input, \
+    options, paths, shape, time_limit_s, cancelled, created_by, created_at";
+
+impl Db {
+    /// Inserts a study and all its points (without jobs) in one transaction.
+    pub async fn create_study(&self, s: &NewStudy<'_>) -> Result<i64> {
+        let mut tx = self.pool.begin().await?;
+        let id: i64 = sqlx::query_scalar(
+            "INSERT INTO studies (org_id, model, patient_id, assessment_id, request, base_input,
+                                  options, paths, shape, time_limit_s, created_by)
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) RETURNING id",
+        )
+        .bind(s.org_id)
+        .bind(s.model)
+        .bind(s.patient_id)
+        .bind(s.assessment_id)
+        .bind(serde_json::to_string(s.request)?)
+        .bind(serde_json::to_string(s.base_input)?)
+        .bind(serde_json::to_string(s.options)?)
+        .bind(serde_json::to_string(s.paths)?)
+        .bind(serde_json::to_string(s.shape)?)
+        .bind(s.time_limit_s)
+        .bind(s.token_id)
+        .fetch_one(&mut *tx)
+        .await?;
+        for chunk in s.points.chunks(100).enumerate() {
+            let (c, pts) = chunk;
+            let mut qb = sqlx::QueryBuilder::new(
+                "INSERT INTO study_points (study_id, idx, point_values, parent_idx) ",
+            );
+            let mut rows = Vec::with_capacity(pts.len());
+            for (k, (values, parent)) in pts.iter().enumerate() {
+                rows.push((
+                    (c * 100 + k) as i64,
+                    serde_json::to_string(values)?,
+                    parent.map(|p| p as i64),
+                ));
+            }
+            qb.push_values(rows, |mut b, (idx, values, parent)| {
+                b.push_bind(id)
+                    .push_bind(idx)
+                    .push_bind(values)
+                    .push_bind(parent);
+            });
+            qb.build().execute(&mut *tx).await?;
+        }
+        tx.commit().await?;
+        Ok(id)
+    }
+
+    pub async fn get_study(&self, org_id: i64, id: i64) -> Result<Option<StudyRow>> {
+        Ok(sqlx::query_as(sqlx::AssertSqlSafe(format!(
+            "SELECT {STUDY_COLS} FROM studies WHERE org_id = ? AND id = ?"
+        )))
+        .bind(org_id)
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?)
+    }
+
+    /// A study by id whatever its organization (for the study driver only, never for a request).
+    pub async fn get_study_any_org(&self, id: i64) -> Result<Option<StudyRow>> {
+        Ok(sqlx::query_as(sqlx::AssertSqlSafe(format!(
+            "SELECT {STUDY_COLS} FROM studies WHERE id = ?"
+        )))
+        .bind(id)
+        .fetch_optional(&self.pool)
+        .await?)
+    }
+
+    /// Studies of an organization, newest first, optionally of one patient.
+    pub async fn list_studies(
+        &self,
+        org_id: i64,
+        patient_id: Option<i64>,
+        limit: i64,
+        offset: i64,
+    ) -> Result<(Vec<StudyRow>, i64)> {
+        let rows = sqlx::query_as(sqlx::AssertSqlSafe(format!(
+            "SELECT {STUDY_COLS} FROM studies WHERE org_id = ?1 AND (?2 IS NULL OR patient_id = ?2)
+             ORDER BY id DESC LIMIT ?3 OFFSET ?4"
+        )))
+        .bind(org_id)
+        .bind(patient_id)
+        .bind(limit)
+        .bind(offset)
+        .fetch_all(&self.pool)
+        .await?;
+        let total = sqlx::query_scalar(
+            "SELECT COUNT(*) FROM studies WHERE org_id = ?1 AND (?2 IS NULL OR patient_id = ?2)",
+        )
+        .bind(org_id)
+        .bind(patient_id)
+        .fetch_one(&self.pool)
+        .await?;
+        Ok((rows, total))
+    }
+
+    /// The points of a study with their jobs' status, result and reason, by index.
+    pub async fn study_points(&self, study_id: i64, with_results: bool) -> Result<Vec<PointRow>> {
+        let result_col = if with_results { "j.result" } else { "NULL" };
+        Ok(sqlx::query_as(sqlx::AssertSqlSafe(format!(
+            "SELECT p.idx, p.point_values, p.parent_idx, p.job_id, p.warm_from_job,
+                    j.status, {result_col} AS result, j.error AS reason
+             FROM study_points p LEFT JOIN jobs j ON j.id = p.job_id
+             WHERE p.study_id = ? ORDER BY p.idx"
+        )))
+        .bind(study_id)
+        .fetch_all(&self.pool)
+        .await?)
+    }
+
+    /// Points ready for their job: no job yet, study not cancelled, and no parent or a parent
+    /// whose job has finished (in any terminal state).
+    pub async fn ready_study_points(&self, limit: i64) -> Result<Vec<ReadyPoint>> {
+        Ok(sqlx::query_as(
+            "SELECT p.study_id, p.idx FROM study_points p
+             JOIN studies s ON s.id = p.study_id
+             LEFT JOIN study_points pp ON pp.study_id = p.study_id AND pp.idx = p.parent_idx
+             LEFT JOIN jobs j ON j.id = pp.job_id
+             WHERE p.job_id IS NULL AND s.cancelled = 0
+               AND (p.parent_idx IS NULL
+                    OR j.status IN ('succeeded', 'failed', 'infeasible', 'cancelled'))
+             ORDER BY p.study_id, p.idx LIMIT ?",
+        )
+        .bind(limit)
+        .fetch_all(&self.pool)
+        .await?)
+    }
+
+    /// Links a point to its job (only if it has none yet); returns whether it was linked.
+    pub async fn set_point_job(
+        &self,
+        study_id: i64,
+        idx: i64,
+        job_id: i64,
+        warm_from_job: Option<i64>,
+    ) -> Result<bool> {
+        let r = sqlx::query(
+            "UPDATE study_points SET job_id = ?, warm_from_job = ?
+             WHERE study_id = ? AND idx = ? AND job_id IS NULL",
+        )
+        .bind(job_id)
+        .bind(warm_from_job)
+        .bind(study_id)
+        .bind(idx)
+        .execute(&self.pool)
+        .await?;
+        Ok(r.rows_affected() == 1)
+    }
+
+    /// Marks a study cancelled (no new point jobs); returns the ids of its jobs still queued or
+    /// running, for the caller to cancel, or `None` if there is no such study.
+    pub async fn cancel_study(&self, org_id: i64, id: i64) -> Result<Option<Vec<i64>>> {
+        let r = sqlx::query("UPDATE studies SET cancelled = 1 WHERE org_id = ? AND id = ?")
+            .bind(org_id)
+            .bind(id)
+            .execute(&self.pool)
+            .await?;
+        if r.rows_affected() == 0 {
+            return Ok(None);
+        }
+        Ok(Some(
+            sqlx::query_scalar(
+                "SELECT j.id FROM study_points p JOIN jobs j ON j.id = p.job_id
+                 WHERE p.study_id = ? AND j.status IN ('queued', 'running')",
+            )
+            .bind(id)
+            .fetch_all(&self.pool)
+            .await?,
+        ))
+    }
+}

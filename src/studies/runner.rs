@@ -1,0 +1,259 @@
+//! Runs studies: submits each point's job once its continuation parent has finished, handing it
+//! the parent's solution as a warm start.
+//!
+//! The driver is one task per server. It reacts to every job reaching a terminal state (an
+//! update from the [`JobHub`]) and also rescans once a second, so that studies left unfinished
+//! by a restart continue by themselves. Submitting a point is idempotent: its job carries the
+//! idempotency key `study <id> point <idx>` (with spaces, which `POST /jobs` clients cannot send,
+//! so the keys cannot collide with theirs), and the point is linked to the job only while it has
+//! none. A crash between the two steps finds the same job again on the next scan.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Duration;
+
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+use super::sweep::set_path;
+use crate::jobs::{JobHub, JobUpdate};
+use crate::store::jobs::{Inserted, JobStatus, NewJob};
+use crate::store::studies::{PointRow, StudyRow};
+use crate::store::{Db, StoreError};
+
+/// The input of one point: the study's base input with the point's values set at the paths.
+pub fn point_input(base: &Value, paths: &[String], values: &[f64]) -> Result<Value, String> {
+    let mut input = base.clone();
+    for (p, v) in paths.iter().zip(values) {
+        set_path(&mut input, p, *v)?;
+    }
+    Ok(input)
+}
+
+/// What a finished point hands to its children: the model's own `warm_start` section of the
+/// result when it publishes one, otherwise its coordinates (`coordinates_deg`,
+/// `coordinates_m`). `None` when the result has neither.
+pub fn warm_start_of(result: &Value) -> Option<Value> {
+    if let Some(w) = result.get("warm_start").filter(|w| !w.is_null()) {
+        return Some(w.clone());
+    }
+    let mut w = serde_json::Map::new();
+    for key in ["coordinates_deg", "coordinates_m"] {
+        if let Some(v) = result.get(key).filter(|v| v.is_object()) {
+            w.insert(key.to_string(), v.clone());
+        }
+    }
+    (!w.is_empty()).then_some(Value::Object(w))
+}
+
+/// The nearest ancestor of `idx` that succeeded, with its job id and warm start.
+fn warm_source(points: &[PointRow], idx: usize) -> Option<(i64, Value)> {
+    let mut cur = points.get(idx)?.parent_idx;
+    let mut guard = 0;
+    while let Some(p) = cur {
+        let row = points.get(p as usize)?;
+        if row.status.as_deref() == Some("succeeded")
+            && let (Some(job), Some(res)) = (row.job_id, row.result.as_deref())
+            && let Ok(v) = serde_json::from_str::<Value>(res)
+            && let Some(w) = warm_start_of(&v)
+        {
+            return Some((job, w));
+        }
+        cur = row.parent_idx;
+        guard += 1;
+        if guard > points.len() {
+            return None;
+        }
+    }
+    None
+}
+
+/// Submits the jobs of all ready points (all studies); returns how many were submitted.
+pub async fn advance(db: &Db, hub: &JobHub) -> Result<usize, StoreError> {
+    let ready = db.ready_study_points(256).await?;
+    let mut by_study: HashMap<i64, Vec<i64>> = HashMap::new();
+    for r in ready {
+        by_study.entry(r.study_id).or_default().push(r.idx);
+    }
+    let mut submitted = 0;
+    for (study_id, idxs) in by_study {
+        let Some(study) = db.get_study_any_org(study_id).await? else {
+            continue;
+        };
+        let points = db.study_points(study_id, true).await?;
+        for idx in idxs {
+            if submit_point(db, hub, &study, &points, idx as usize).await? {
+                submitted += 1;
+            }
+        }
+    }
+    Ok(submitted)
+}
+
+async fn submit_point(
+    db: &Db,
+    hub: &JobHub,
+    study: &StudyRow,
+    points: &[PointRow],
+    idx: usize,
+) -> Result<bool, StoreError> {
+    let Some(point) = points.get(idx) else {
+        return Ok(false);
+    };
+    let paths: Vec<String> = serde_json::from_str(&study.paths)?;
+    let values: Vec<f64> = serde_json::from_str(&point.point_values)?;
+    let base: Value = serde_json::from_str(&study.base_input)?;
+    let mut options: Value = serde_json::from_str(&study.options)?;
+    // Validated when the study was created; a failure here would be a bug, and the job then
+    // fails with this message rather than the study hanging.
+    let input = point_input(&base, &paths, &values).unwrap_or_else(|_| base.clone());
+    let mut warm_from = None;
+    if let Some((job, warm)) = warm_source(points, idx)
+        && let Some(model) = hub.registry().get(&study.model)
+    {
+        let mut with = options.clone();
+        if let Some(o) = with.as_object_mut() {
+            o.insert("warm_start".into(), warm);
+        }
+        // A model that takes no warm start rejects the option: the point then starts cold.
+        if model.validate(&input, &with).is_ok() {
+            options = with;
+            warm_from = Some(job);
+        }
+    }
+    let key = format!("study {} point {idx}", study.id);
+    let hash = hex::encode(Sha256::digest(key.as_bytes()));
+    let Some(token_id) = study.created_by else {
+        return Ok(false);
+    };
+    let inserted = db
+        .insert_job(&NewJob {
+            org_id: study.org_id,
+            kind: &study.model,
+            patient_id: study.patient_id,
+            assessment_id: study.assessment_id,
+            input: &input,
+            options: &options,
+            time_limit_s: study.time_limit_s,
+            idempotency_key: Some(&key),
+            request_hash: &hash,
+            token_id,
+        })
+        .await?;
+    let (job, created) = match inserted {
+        Inserted::Created(j) => (j, true),
+        Inserted::Existing { job, .. } => (job, false),
+    };
+    let linked = db
+        .set_point_job(study.id, idx as i64, job.id, warm_from)
+        .await?;
+    if created {
+        hub.job_queued(job.id);
+    }
+    Ok(linked)
+}
+
+/// Starts the study driver on the current tokio runtime (does nothing outside one).
+pub fn start(db: Db, hub: Arc<JobHub>) {
+    let Ok(rt) = tokio::runtime::Handle::try_current() else {
+        return;
+    };
+    rt.spawn(async move {
+        let mut updates = hub.subscribe();
+        loop {
+            if let Err(e) = advance(&db, &hub).await {
+                tracing::error!(error = %e, "advancing studies failed");
+            }
+            // Wait for a job to finish (its children may now start), or rescan after 1 s.
+            let deadline = tokio::time::Instant::now() + Duration::from_secs(1);
+            loop {
+                match tokio::time::timeout_at(deadline, updates.recv()).await {
+                    Ok(Ok(JobUpdate::Status { status, .. })) if status.is_terminal() => break,
+                    Ok(Ok(_)) => continue,
+                    Ok(Err(tokio::sync::broadcast::error::RecvError::Lagged(_))) => break,
+                    Ok(Err(tokio::sync::broadcast::error::RecvError::Closed)) => return,
+                    Err(_) => break,
+                }
+            }
+        }
+    });
+}
+
+/// A point's status as the study table shows it: its job's status, or while it has no job
+/// `waiting` (for its neighbour), or `cancelled` in a cancelled study.
+pub fn point_status(row: &PointRow, study_cancelled: bool) -> &str {
+    match row.status.as_deref() {
+        Some(s) => s,
+        None if study_cancelled => "cancelled",
+        None => "waiting",
+    }
+}
+
+/// Whether a stored job status is terminal.
+pub fn is_terminal(status: &str) -> bool {
+    JobStatus::parse(status).is_some_and(JobStatus::is_terminal)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn warm_start_prefers_the_models_own_section() {
+        let r = json!({"warm_start": {"x": [1, 2]}, "coordinates_deg": {"a": 1}});
+        assert_eq!(warm_start_of(&r), Some(json!({"x": [1, 2]})));
+        let r = json!({"coordinates_deg": {"a": 1}, "coordinates_m": {"b": 2}, "cost": 3});
+        assert_eq!(
+            warm_start_of(&r),
+            Some(json!({"coordinates_deg": {"a": 1}, "coordinates_m": {"b": 2}}))
+        );
+        assert_eq!(warm_start_of(&json!({"steps_done": 3})), None);
+    }
+
+    fn row(idx: i64, parent: Option<i64>, status: Option<&str>, result: Option<Value>) -> PointRow {
+        PointRow {
+            idx,
+            point_values: "[0]".into(),
+            parent_idx: parent,
+            job_id: status.map(|_| 100 + idx),
+            warm_from_job: None,
+            status: status.map(str::to_string),
+            result: result.map(|r| r.to_string()),
+            reason: None,
+        }
+    }
+
+    #[test]
+    fn warm_source_skips_failed_ancestors() {
+        let good = json!({"coordinates_deg": {"knee_angle_r": -3}});
+        // 0 <- 1 <- 2 (seed) ; point 0's parent 1 failed, so 0 starts from 2.
+        let pts = vec![
+            row(0, Some(1), None, None),
+            row(1, Some(2), Some("failed"), None),
+            row(2, None, Some("succeeded"), Some(good.clone())),
+        ];
+        let (job, w) = warm_source(&pts, 0).unwrap();
+        assert_eq!(job, 102);
+        assert_eq!(w, json!({"coordinates_deg": {"knee_angle_r": -3}}));
+        assert!(warm_source(&pts, 2).is_none());
+    }
+
+    #[test]
+    fn point_input_sets_each_path() {
+        let base =
+            json!({"anthropometry": {"mass_kg": 70}, "orthoses": {"right": {"type": "rigid_afo"}}});
+        let i = point_input(
+            &base,
+            &[
+                "orthoses.right.angle_deg".into(),
+                "heel_lift_mm.left".into(),
+            ],
+            &[5.0, 10.0],
+        )
+        .unwrap();
+        assert_eq!(i["orthoses"]["right"]["angle_deg"], json!(5));
+        assert_eq!(i["heel_lift_mm"]["left"], json!(10));
+        assert_eq!(i["anthropometry"], base["anthropometry"]);
+    }
+}

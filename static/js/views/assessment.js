@@ -1,0 +1,379 @@
+import * as api from "../api.js";
+import { h, clear, fmt, when } from "../dom.js";
+import { go } from "../app.js";
+import * as F from "../fields.js";
+import { showFieldError, clearErrors } from "./form.js";
+import { statusText } from "../results.js";
+
+const idOf = (path) => "f-" + path.replace(/\./g, "-");
+
+function numberField(path, label, unit, min, max, step, opts = {}) {
+  const id = idOf(path);
+  const input = h("input", {
+    id, type: "number", min, max, step: step || "any", inputmode: "decimal",
+    dataset: { path }, "aria-describedby": `${id}-range ${id}-error`, required: opts.required || false,
+    class: "num",
+  });
+  if (opts.value !== undefined && opts.value !== null) input.value = String(opts.value);
+  const range = h("span", { class: "hint", id: `${id}-range` }, `${unit}, ${fmt(min, stepDigits(step))} to ${fmt(max, stepDigits(step))}${opts.note ? "; " + opts.note : ""}`);
+  const labelEl = h("label", { for: id, class: opts.srLabel ? "sr-only" : null }, label);
+  return {
+    input,
+    node: h("div", { class: "field" + (opts.compact ? " compact" : "") }, labelEl, h("div", { class: "with-unit" }, input, h("span", { class: "unit", "aria-hidden": "true" }, unit)), opts.compact ? null : range, h("p", { class: "error", id: `${id}-error`, role: "alert" })),
+    range,
+  };
+}
+
+function stepDigits(step) {
+  if (!step || step >= 1) return 0;
+  return Math.max(0, Math.ceil(-Math.log10(step)));
+}
+
+/** A one-line summary of an assessment or job input for lists (no raw JSON). */
+export function describeInput(data) {
+  if (!data || typeof data !== "object") return "";
+  const parts = [];
+  const a = data.anthropometry || {};
+  if (a.mass_kg !== undefined) parts.push(`${fmt(a.mass_kg, 0)} kg`);
+  if (a.height_m !== undefined) parts.push(`${fmt(a.height_m, 2)} m`);
+  if (a.leg_length_difference_mm) parts.push(`leg-length difference ${fmt(a.leg_length_difference_mm, 0)} mm`);
+  for (const [side, label] of F.SIDES) {
+    const o = (data.orthoses || {})[side];
+    if (o && o.type && o.type !== "none") parts.push(`${label.toLowerCase()} ${orthosisText(o)}`);
+    const hl = (data.heel_lift_mm || {})[side];
+    if (hl) parts.push(`${label.toLowerCase()} heel lift ${fmt(hl, 0)} mm`);
+  }
+  const weak = [];
+  for (const [side] of F.SIDES) {
+    for (const [fn, label] of F.STRENGTH_FUNCTIONS) {
+      const v = ((data.strength || {})[side] || {})[fn];
+      if (v === undefined) continue;
+      if (typeof v === "number" && v < 5) weak.push(`${side === "right" ? "R" : "L"} ${label.toLowerCase()} ${fmt(v, 1)}/5`);
+      if (v && typeof v === "object" && v.percent !== 100) weak.push(`${side === "right" ? "R" : "L"} ${label.toLowerCase()} ${fmt(v.percent, 0)} %`);
+    }
+  }
+  if (weak.length) parts.push(`strength: ${weak.slice(0, 3).join(", ")}${weak.length > 3 ? ", \u2026" : ""}`);
+  const rom = [];
+  for (const [side] of F.SIDES) {
+    for (const [name, label, , , def] of F.ROM) {
+      const v = ((data.rom_deg || {})[side] || {})[name];
+      if (v !== undefined && v !== def) rom.push(`${side === "right" ? "R" : "L"} ${label.toLowerCase()} max ${fmt(v, 0)}\u00b0`);
+    }
+  }
+  if (rom.length) parts.push(`range of motion: ${rom.slice(0, 3).join(", ")}${rom.length > 3 ? ", \u2026" : ""}`);
+  return parts.join("; ");
+}
+
+export function orthosisText(o) {
+  switch (o.type) {
+    case "rigid_afo": return `rigid AFO at ${fmt(o.angle_deg, 0)}\u00b0`;
+    case "afo_stops": return `AFO with stops${o.plantarflexion_stop_deg !== undefined ? ` PF ${fmt(o.plantarflexion_stop_deg, 0)}\u00b0` : ""}${o.dorsiflexion_stop_deg !== undefined ? ` DF ${fmt(o.dorsiflexion_stop_deg, 0)}\u00b0` : ""}`;
+    case "afo_spring": return `AFO spring ${fmt(o.stiffness_nm_per_deg, 1)} N m/deg at ${fmt(o.neutral_deg, 0)}\u00b0`;
+    case "knee_lock": return `knee lock at ${fmt(o.angle_deg, 0)}\u00b0`;
+    default: return "no orthosis";
+  }
+}
+
+function orthosisEditor(side, sideLabel, initial, prefix = "orthoses") {
+  const path = `${prefix}.${side}`;
+  const typeId = idOf(path + ".type");
+  const type = h("select", { id: typeId, dataset: { path: path + ".type" }, "aria-describedby": `${typeId}-error` },
+    F.ORTHOSIS_TYPES.map(([v, l]) => h("option", { value: v }, l)));
+  type.value = (initial && initial.type) || "none";
+  const params = h("div", { class: "params" });
+  const inputs = {};
+  const render = () => {
+    clear(params);
+    for (const k of Object.keys(inputs)) delete inputs[k];
+    for (const [key, label, unit, min, max, def, optional] of F.ORTHOSIS_PARAMS[type.value]) {
+      const init = initial && initial.type === type.value && initial[key] !== undefined ? initial[key] : optional ? "" : def;
+      const f = numberField(`${path}.${key}`, `${sideLabel} orthosis: ${label.charAt(0).toLowerCase() + label.slice(1)}${optional ? " (optional)" : ""}`, unit, min, max, unit === "N m/deg" ? 0.1 : 1, { value: init });
+      inputs[key] = f.input;
+      params.append(f.node);
+    }
+  };
+  type.addEventListener("change", render);
+  render();
+  const node = h("div", { class: "side" },
+    h("h3", {}, sideLabel),
+    h("div", { class: "field" }, h("label", { for: typeId }, `${sideLabel} orthosis`), type, h("p", { class: "error", id: `${typeId}-error`, role: "alert" })),
+    params);
+  const value = () => {
+    const o = { type: type.value };
+    for (const [key, input] of Object.entries(inputs)) {
+      if (input.value !== "") o[key] = Number(input.value);
+      else if (input.validity.badInput) throw badNumber(input);
+    }
+    return o;
+  };
+  return { node, value };
+}
+
+function badNumber(input) {
+  const e = new api.ApiError(422, "invalid", "Enter a number (use a point for decimals).", input.dataset.path);
+  e.local = true;
+  return e;
+}
+
+function readNumber(input) {
+  if (input.validity.badInput) throw badNumber(input);
+  return input.value === "" ? undefined : Number(input.value);
+}
+
+/** The assessment form, empty or filled from version `fromId`. */
+export async function assessmentFormView(patientId, fromId) {
+  const [patient, from] = await Promise.all([
+    api.get(`/api/v1/patients/${patientId}`),
+    fromId ? api.get(`/api/v1/assessments/${fromId}`) : Promise.resolve(null),
+  ]);
+  const d = (from && from.data) || {};
+  const g = (path) => F.getPath(d, path);
+
+  // Body
+  const anth = F.ANTHROPOMETRY.map((f) => numberField(f.path, f.label + (f.required ? " (required)" : ""), f.unit, f.min, f.max, f.step, { value: g(f.path) !== undefined ? g(f.path) : f.required ? "" : f.value, required: f.required }));
+  const heightInput = anth[1].input;
+  const segs = F.SEGMENTS.map(([key, label, ref]) => {
+    const f = numberField(`anthropometry.segment_lengths_m.${key}`, label + " (optional)", "m", 0.7 * ref, 1.3 * ref, 0.001, { value: g(`anthropometry.segment_lengths_m.${key}`) });
+    f.ref = ref;
+    return f;
+  });
+  const updateSegRanges = () => {
+    const hgt = Number(heightInput.value) || F.REFERENCE_HEIGHT_M;
+    for (const s of segs) {
+      const nominal = (s.ref * hgt) / F.REFERENCE_HEIGHT_M;
+      s.input.min = (0.7 * nominal).toFixed(3);
+      s.input.max = (1.3 * nominal).toFixed(3);
+      s.range.textContent = `m, ${(0.7 * nominal).toFixed(3)} to ${(1.3 * nominal).toFixed(3)} (0.7 to 1.3 \u00d7 ${nominal.toFixed(3)} m scaled from height); leave empty to scale from height`;
+    }
+  };
+  heightInput.addEventListener("input", updateSegRanges);
+  updateSegRanges();
+
+  // Strength
+  const strength = {};
+  const sRows = F.STRENGTH_FUNCTIONS.map(([fn, label]) => {
+    const cells = F.SIDES.map(([side, sideLabel]) => {
+      const path = `strength.${side}.${fn}`;
+      const id = idOf(path);
+      const init = g(path);
+      const isPct = init && typeof init === "object";
+      const mode = h("select", { id: id + "-mode", "aria-label": `${sideLabel} ${label.toLowerCase()}: scale` },
+        h("option", { value: "grade" }, "MMT grade"), h("option", { value: "percent" }, "% of normal"));
+      mode.value = isPct ? "percent" : "grade";
+      const input = h("input", { id, type: "number", class: "num", inputmode: "decimal", dataset: { path }, "aria-describedby": `${id}-range ${id}-error` });
+      const range = h("span", { class: "hint", id: `${id}-range` });
+      const setMode = () => {
+        const r = mode.value === "grade" ? F.GRADE : F.PERCENT;
+        input.min = r.min;
+        input.max = r.max;
+        input.step = r.step;
+        range.textContent = mode.value === "grade" ? "0 to 5 (4.3 = 4+)" : "0 to 200 %";
+      };
+      mode.addEventListener("change", () => {
+        input.value = String(mode.value === "grade" ? F.GRADE.value : F.PERCENT.value);
+        setMode();
+      });
+      setMode();
+      input.value = String(isPct ? init.percent : init !== undefined ? init : F.GRADE.value);
+      strength[path] = { mode, input };
+      return h("td", {}, h("label", { for: id, class: "sr-only" }, `${sideLabel} ${label.toLowerCase()} strength`), h("div", { class: "pair" }, input, mode), range, h("p", { class: "error", id: `${id}-error`, role: "alert" }));
+    });
+    return h("tr", {}, h("th", { scope: "row" }, label), cells);
+  });
+
+  // Range of motion
+  const rom = {};
+  const rRows = F.ROM.map(([name, label, min, max, def, note]) => {
+    const cells = F.SIDES.map(([side, sideLabel]) => {
+      const path = `rom_deg.${side}.${name}`;
+      const v = g(path);
+      const f = numberField(path, `${sideLabel} ${label.toLowerCase()} maximum`, "deg", min, max, 1, { value: v !== undefined ? v : def, srLabel: true, compact: true });
+      rom[path] = { input: f.input, def };
+      return h("td", {}, f.node);
+    });
+    return h("tr", {}, h("th", { scope: "row" }, label, h("span", { class: "hint block" }, `${min} to ${max}\u00b0, normal ${def}\u00b0${note ? "; " + note : ""}`)), cells);
+  });
+
+  // Orthoses and heel lifts
+  const orth = F.SIDES.map(([side, sideLabel]) => ({ side, ed: orthosisEditor(side, sideLabel, g(`orthoses.${side}`)) }));
+  const heel = F.SIDES.map(([side, sideLabel]) => ({ side, f: numberField(`heel_lift_mm.${side}`, `${sideLabel} heel lift`, "mm", 0, 80, 1, { value: g(`heel_lift_mm.${side}`) !== undefined ? g(`heel_lift_mm.${side}`) : 0 }) }));
+
+  const noteInput = h("input", { id: "f-note", maxlength: 500, dataset: { path: "note" }, "aria-describedby": "f-note-error", value: "" });
+  const summary = h("div", { class: "error-summary", role: "alert", tabindex: "-1" });
+
+  const form = h("form", { novalidate: true, id: "assessment-form" },
+    h("section", { class: "panel" }, h("h2", {}, "Body"), h("div", { class: "grid3" }, anth.map((f) => f.node)),
+      h("details", { id: "segments" }, h("summary", {}, "Measured segment lengths (optional)"), h("div", { class: "grid2" }, segs.map((s) => s.node)))),
+    h("section", { class: "panel" }, h("h2", {}, "Muscle strength"),
+      h("p", { class: "hint" }, "Manual muscle test grade 0 (no contraction) to 5 (normal), fractions allowed (4.3 = 4+, 3.7 = 4\u2212), or a percent of normal strength from a dynamometer. Default: 5."),
+      h("div", { class: "scroll" }, h("table", { class: "grid-table" }, h("thead", {}, h("tr", {}, h("th", { scope: "col" }, "Muscle function"), h("th", { scope: "col" }, "Right"), h("th", { scope: "col" }, "Left"))), h("tbody", {}, sRows)))),
+    h("section", { class: "panel" }, h("h2", {}, "Passive range of motion"),
+      h("p", { class: "hint" }, "Largest angle reached in the named direction from neutral, degrees. A negative maximum means the joint cannot reach neutral (a contracture)."),
+      h("div", { class: "scroll" }, h("table", { class: "grid-table" }, h("thead", {}, h("tr", {}, h("th", { scope: "col" }, "Joint and direction"), h("th", { scope: "col" }, "Right (deg)"), h("th", { scope: "col" }, "Left (deg)"))), h("tbody", {}, rRows)))),
+    h("section", { class: "panel" }, h("h2", {}, "Orthoses"), h("div", { class: "grid2" }, orth.map((o) => o.ed.node))),
+    h("section", { class: "panel" }, h("h2", {}, "Heel lifts"), h("p", { class: "hint" }, "A wedge in the shoe: this high under the heel, zero under the forefoot."), h("div", { class: "grid2" }, heel.map((x) => x.f.node))),
+    h("section", { class: "panel" },
+      h("div", { class: "field" }, h("label", { for: "f-note" }, "Reason for this version (optional)"), noteInput, h("p", { class: "error", id: "f-note-error", role: "alert" })),
+      summary,
+      h("div", { class: "actions" }, h("button", { type: "submit", class: "primary" }, "Save assessment"), h("a", { href: `#/patients/${patientId}`, class: "button" }, "Cancel"))),
+  );
+
+  const collect = () => {
+    const data = {};
+    for (const f of anth) {
+      const v = readNumber(f.input);
+      if (v !== undefined) F.setPath(data, f.input.dataset.path, v);
+    }
+    for (const s of segs) {
+      const v = readNumber(s.input);
+      if (v !== undefined) F.setPath(data, s.input.dataset.path, v);
+    }
+    for (const [path, { mode, input }] of Object.entries(strength)) {
+      const v = readNumber(input);
+      if (v === undefined) continue;
+      if (mode.value === "percent") F.setPath(data, path, { percent: v });
+      else if (v !== F.GRADE.value) F.setPath(data, path, v);
+    }
+    for (const [path, { input, def }] of Object.entries(rom)) {
+      const v = readNumber(input);
+      if (v !== undefined && v !== def) F.setPath(data, path, v);
+    }
+    for (const { side, ed } of orth) {
+      const o = ed.value();
+      if (o.type !== "none") F.setPath(data, `orthoses.${side}`, o);
+    }
+    for (const { side, f } of heel) {
+      const v = readNumber(f.input);
+      if (v !== undefined && v !== 0) F.setPath(data, `heel_lift_mm.${side}`, v);
+    }
+    return data;
+  };
+
+  form.addEventListener("submit", async (ev) => {
+    ev.preventDefault();
+    clearErrors(form);
+    summary.textContent = "";
+    try {
+      const body = { data: collect() };
+      if (noteInput.value.trim()) body.note = noteInput.value.trim();
+      const a = await api.post(`/api/v1/patients/${patientId}/assessments`, body);
+      go(`#/assessments/${a.id}`);
+    } catch (e) {
+      const strip = e.field && e.field.startsWith("data.") ? "data." : "";
+      const shown = showFieldError(form, e, strip);
+      summary.textContent = shown ? "Please correct the highlighted field: " + e.message : e.message;
+      if (!shown) summary.focus();
+    }
+  });
+
+  return h("div", {},
+    h("p", { class: "crumbs" }, h("a", { href: "#/patients" }, "Patients"), " \u203a ", h("a", { href: `#/patients/${patientId}` }, patient.external_id), " \u203a ", "Assessment"),
+    h("h1", {}, from ? `New assessment version for ${patient.external_id}` : `New assessment for ${patient.external_id}`),
+    from ? h("p", { class: "hint" }, `Filled in from version ${from.version}. Saving creates a new version; earlier versions stay unchanged.`) : h("p", { class: "hint" }, "Only body mass and height are required; everything else starts at the values of a typical adult."),
+    form);
+}
+
+function summaryTables(data) {
+  const rows = [];
+  const a = data.anthropometry || {};
+  for (const f of F.ANTHROPOMETRY) rows.push([f.label, a[f.path.split(".")[1]] !== undefined ? `${a[f.path.split(".")[1]]} ${f.unit}` : `${f.value} ${f.unit} (default)`]);
+  for (const [key, label] of F.SEGMENTS) {
+    const v = (a.segment_lengths_m || {})[key];
+    if (v !== undefined) rows.push([label, `${v} m`]);
+  }
+  const side = (fn) => F.SIDES.map(([s]) => fn(s));
+  const strengthRows = F.STRENGTH_FUNCTIONS.map(([fn, label]) => [label, ...side((s) => {
+    const v = ((data.strength || {})[s] || {})[fn];
+    if (v === undefined) return "5 (normal)";
+    return typeof v === "number" ? `${v}` : `${v.percent} %`;
+  })]);
+  const romRows = F.ROM.map(([name, label, , , def]) => [label, ...side((s) => {
+    const v = ((data.rom_deg || {})[s] || {})[name];
+    return v === undefined ? `${def}\u00b0` : `${v}\u00b0`;
+  })]);
+  const table = (caption, head, body) => h("table", { class: "list compact" }, h("caption", {}, caption), h("thead", {}, h("tr", {}, head.map((t) => h("th", { scope: "col" }, t)))), h("tbody", {}, body.map((r) => h("tr", {}, r.map((c, i) => (i === 0 ? h("th", { scope: "row" }, c) : h("td", {}, c)))))));
+  return h("div", { class: "grid2" },
+    table("Body", ["", "Value"], rows),
+    table("Orthoses and heel lifts", ["", "Right", "Left"], [
+      ["Orthosis", ...side((s) => orthosisText((data.orthoses || {})[s] || { type: "none" }))],
+      ["Heel lift", ...side((s) => `${(data.heel_lift_mm || {})[s] || 0} mm`)],
+    ]),
+    table("Strength (MMT grade or % of normal)", ["Function", "Right", "Left"], strengthRows),
+    table("Passive range of motion (maximum)", ["Joint", "Right", "Left"], romRows),
+  );
+}
+
+/** An assessment version: its values, predictions, and the actions on it. */
+export async function assessmentView(id) {
+  const a = await api.get(`/api/v1/assessments/${id}`);
+  const [patient, jobs] = await Promise.all([
+    api.get(`/api/v1/patients/${a.patient_id}`),
+    api.get(`/api/v1/jobs?patient_id=${a.patient_id}&limit=100`),
+  ]);
+  const mine = jobs.items.filter((j) => j.assessment_id === id);
+
+  // Predict, optionally with changed orthoses / heel lifts (a what-if that is not saved as a version).
+  const starts = h("input", { id: "starts", type: "number", min: 1, max: 16, step: 1, value: 1, class: "num", "aria-describedby": "starts-help starts-error", dataset: { path: "options.starts" } });
+  const orth = F.SIDES.map(([side, sideLabel]) => ({ side, ed: orthosisEditor(side, sideLabel, (a.data.orthoses || {})[side], "overrides.orthoses") }));
+  const heel = F.SIDES.map(([side, sideLabel]) => ({ side, f: numberField(`overrides.heel_lift_mm.${side}`, `${sideLabel} heel lift`, "mm", 0, 80, 1, { value: (a.data.heel_lift_mm || {})[side] || 0 }) }));
+  const msg = h("p", { class: "error", role: "alert" });
+  const predictForm = h("form", { class: "panel", novalidate: true, id: "predict-form" },
+    h("h2", {}, "Predict posture"),
+    h("div", { class: "field" }, h("label", { for: "starts" }, "Number of starting postures"), starts,
+      h("p", { class: "hint", id: "starts-help" }, "1 to 16. More starts search for other local optima (slower)."), h("p", { class: "error", id: "starts-error", role: "alert" })),
+    h("details", {}, h("summary", {}, "Try different orthoses or heel lifts (not saved in the assessment)"),
+      h("div", { class: "grid2" }, orth.map((o) => o.ed.node)), h("div", { class: "grid2" }, heel.map((x) => x.f.node))),
+    msg,
+    h("div", { class: "actions" }, h("button", { type: "submit", class: "primary", id: "predict" }, "Predict posture")));
+  predictForm.addEventListener("submit", async (ev) => {
+    ev.preventDefault();
+    clearErrors(predictForm);
+    msg.textContent = "";
+    try {
+      const body = { kind: "posture", assessment_id: id };
+      const n = readNumber(starts);
+      if (n !== undefined && n !== 1) body.options = { starts: n };
+      const overrides = {};
+      for (const { side, ed } of orth) {
+        const o = ed.value();
+        const before = (a.data.orthoses || {})[side] || { type: "none" };
+        if (JSON.stringify(o) !== JSON.stringify(before)) {
+          // Replace the whole orthosis: null out keys of the old type (merge patch).
+          const patch = Object.assign({}, o);
+          for (const k of Object.keys(before)) if (!(k in patch)) patch[k] = null;
+          F.setPath(overrides, `orthoses.${side}`, patch);
+        }
+      }
+      for (const { side, f } of heel) {
+        const v = readNumber(f.input);
+        if (v !== undefined && v !== ((a.data.heel_lift_mm || {})[side] || 0)) F.setPath(overrides, `heel_lift_mm.${side}`, v);
+      }
+      if (Object.keys(overrides).length) body.overrides = overrides;
+      const job = await api.post("/api/v1/jobs", body);
+      go(`#/jobs/${job.id}`);
+    } catch (e) {
+      let shown = false;
+      if (e.field) {
+        const f = e.field.replace(/^input\./, "overrides.");
+        shown = showFieldError(predictForm, new api.ApiError(e.status, e.code, e.message, f));
+      }
+      msg.textContent = shown ? "Please correct the highlighted field." : e.message;
+    }
+  });
+
+  const jobList = mine.length
+    ? h("ul", { class: "plain" }, mine.map((j) => h("li", {}, h("a", { href: `#/jobs/${j.id}` }, `Prediction ${j.id}`), ` \u2013 ${statusText(j.status)}, ${when(j.created_at)}`, describeInput(j.input) !== describeInput(a.data) ? ` (${describeInput(j.input)})` : "")))
+    : h("p", { class: "muted" }, "No prediction of this version yet.");
+
+  return h("div", {},
+    h("p", { class: "crumbs" }, h("a", { href: "#/patients" }, "Patients"), " \u203a ", h("a", { href: `#/patients/${patient.id}` }, patient.external_id), " \u203a ", `Assessment version ${a.version}`),
+    h("h1", {}, `Assessment version ${a.version} of ${patient.external_id}`),
+    h("p", { class: "hint" }, `Recorded ${when(a.created_at)}${a.note ? " \u2013 " + a.note : ""}`),
+    h("div", { class: "actions" },
+      h("a", { class: "button", href: `#/patients/${patient.id}/assessments/new?from=${a.id}` }, "Correct or update (new version)"),
+      h("a", { class: "button", href: `#/studies/new?assessment=${a.id}` }, "Define a study")),
+    h("section", { class: "panel" }, h("h2", {}, "Values"), summaryTables(a.data)),
+    predictForm,
+    h("section", { class: "panel" }, h("h2", {}, "Predictions of this version"), jobList),
+  );
+}

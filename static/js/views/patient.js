@@ -1,0 +1,97 @@
+import * as api from "../api.js";
+import { h, when, fmt } from "../dom.js";
+import { go } from "../app.js";
+import { statusText, totalActivation } from "../results.js";
+import { describeInput } from "./assessment.js";
+
+export async function patientView(id) {
+  const [p, assessments, jobs, studies] = await Promise.all([
+    api.get(`/api/v1/patients/${id}`),
+    api.get(`/api/v1/patients/${id}/assessments`),
+    api.get(`/api/v1/jobs?patient_id=${id}&limit=100`),
+    api.get(`/api/v1/studies?patient_id=${id}&limit=100`),
+  ]);
+  const facts = [
+    ["Patient ID", p.external_id],
+    ["Name", p.name],
+    ["Year of birth", p.birth_year],
+    ["Sex", p.sex ? p.sex.charAt(0).toUpperCase() + p.sex.slice(1) : null],
+    ["Notes", p.notes],
+  ].filter(([, v]) => v !== null && v !== undefined && v !== "");
+
+  const versions = [...assessments].reverse();
+  const aTable = versions.length
+    ? h("table", { class: "list" },
+        h("thead", {}, h("tr", {}, ["Version", "Summary", "Note", "Recorded", ""].map((t) => h("th", { scope: "col" }, t)))),
+        h("tbody", {}, versions.map((a) =>
+          h("tr", {},
+            h("td", {}, h("a", { href: `#/assessments/${a.id}` }, `Version ${a.version}`)),
+            h("td", {}, describeInput(a.data)),
+            h("td", {}, a.note || ""),
+            h("td", {}, when(a.created_at)),
+            h("td", {}, h("a", { href: `#/assessments/${a.id}`, class: "button" }, "Open")),
+          ))))
+    : h("p", { class: "muted" }, "No assessment yet.");
+
+  const predictions = jobs.items.filter((j) => j.kind === "posture");
+  const picks = [];
+  const compareBtn = h("button", { type: "button", disabled: true }, "Compare the two selected");
+  const compareHint = h("p", { class: "hint", id: "compare-help" }, "Select two finished predictions to compare them side by side.");
+  const updatePicks = () => {
+    compareBtn.disabled = picks.length !== 2;
+  };
+  compareBtn.addEventListener("click", () => go(`#/compare?a=${picks[0]}&b=${picks[1]}`));
+  const jTable = predictions.length
+    ? h("table", { class: "list" },
+        h("thead", {}, h("tr", {}, ["Compare", "Prediction", "Input", "Status", "Started"].map((t) => h("th", { scope: "col" }, t)))),
+        h("tbody", {}, predictions.map((j) => {
+          const done = j.status === "succeeded" || j.status === "infeasible";
+          const box = h("input", { type: "checkbox", id: `pick-${j.id}`, disabled: !done, "aria-describedby": "compare-help" });
+          box.addEventListener("change", () => {
+            if (box.checked) {
+              picks.push(j.id);
+              if (picks.length > 2) {
+                const drop = picks.shift();
+                const other = document.getElementById(`pick-${drop}`);
+                if (other) other.checked = false;
+              }
+            } else {
+              const i = picks.indexOf(j.id);
+              if (i >= 0) picks.splice(i, 1);
+            }
+            updatePicks();
+          });
+          return h("tr", {},
+            h("td", {}, box, h("label", { for: `pick-${j.id}`, class: "sr-only" }, `Compare prediction ${j.id}`)),
+            h("td", {}, h("a", { href: `#/jobs/${j.id}` }, `Prediction ${j.id}`)),
+            h("td", {}, describeInput(j.input)),
+            h("td", {}, h("span", { class: `badge s-${j.status}` }, statusText(j.status))),
+            h("td", {}, when(j.created_at)),
+          );
+        })))
+    : h("p", { class: "muted" }, "No prediction yet. Open an assessment and choose \u201cPredict posture\u201d.");
+
+  const sTable = studies.items.length
+    ? h("table", { class: "list" },
+        h("thead", {}, h("tr", {}, ["Study", "Swept", "Points", "Status", "Created"].map((t) => h("th", { scope: "col" }, t)))),
+        h("tbody", {}, studies.items.map((s) =>
+          h("tr", {},
+            h("td", {}, h("a", { href: `#/studies/${s.id}` }, s.name || `Study ${s.id}`)),
+            h("td", {}, s.sweep.map((w) => `${w.label}: ${fmt(w.values[0], 1)} to ${fmt(w.values[w.values.length - 1], 1)}`).join("; ")),
+            h("td", { class: "num" }, `${s.progress.finished} / ${s.progress.total}`),
+            h("td", {}, h("span", { class: `badge s-${s.status}` }, statusText(s.status))),
+            h("td", {}, when(s.created_at)),
+          ))))
+    : h("p", { class: "muted" }, "No study yet. Open an assessment and choose \u201cDefine a study\u201d.");
+
+  return h("div", {},
+    h("p", { class: "crumbs" }, h("a", { href: "#/patients" }, "Patients"), " \u203a ", p.external_id),
+    h("h1", {}, `Patient ${p.external_id}`),
+    h("section", { class: "panel" }, h("dl", { class: "facts" }, facts.map(([k, v]) => [h("dt", {}, k), h("dd", {}, String(v))]))),
+    h("section", { class: "panel" },
+      h("div", { class: "row" }, h("h2", {}, "Assessments"), h("a", { class: "button primary", href: `#/patients/${id}/assessments/new` + (versions[0] ? `?from=${versions[0].id}` : "") }, versions.length ? "New version" : "New assessment")),
+      aTable),
+    h("section", { class: "panel" }, h("h2", {}, "Posture predictions"), jTable, predictions.length > 1 ? h("div", { class: "actions" }, compareBtn, compareHint) : null),
+    h("section", { class: "panel" }, h("h2", {}, "Studies"), sTable),
+  );
+}

@@ -1,0 +1,217 @@
+import * as api from "../api.js";
+import { h, clear, fmt, svgNode, when } from "../dom.js";
+import { go, onLeave } from "../app.js";
+import { sweepablePaths, getPath } from "../fields.js";
+import { showFieldError, clearErrors } from "./form.js";
+import { statusText, angleRows } from "../results.js";
+
+function mergeInto(target, patch) {
+  for (const [k, v] of Object.entries(patch)) {
+    if (v && typeof v === "object" && !Array.isArray(v)) {
+      if (!target[k] || typeof target[k] !== "object") target[k] = {};
+      mergeInto(target[k], v);
+    } else target[k] = v;
+  }
+  return target;
+}
+
+function sweepEditor(n, options, initialId, optional) {
+  const p = `sweep[${n}]`;
+  const id = (k) => `s${n}-${k}`;
+  const choose = h("select", { id: id("path"), dataset: { path: `${p}.path` }, "aria-describedby": `${id("path")}-error` },
+    optional ? h("option", { value: "" }, "No second value") : null,
+    options.map((o) => h("option", { value: o.id }, o.label)));
+  choose.value = initialId || (optional ? "" : options[0].id);
+  const num = (k, label) => {
+    const input = h("input", { id: id(k), type: "number", step: "any", class: "num", dataset: { path: `${p}.${k}` }, "aria-describedby": `${id(k)}-error` });
+    return { input, node: h("div", { class: "field" }, h("label", { for: id(k) }, label), input, h("p", { class: "error", id: `${id(k)}-error`, role: "alert" })) };
+  };
+  const from = num("from", "From");
+  const to = num("to", "To");
+  const step = num("step", "Step");
+  const rangeHint = h("p", { class: "hint", id: id("hint") });
+  const fields = h("div", { class: "grid3" }, from.node, to.node, step.node);
+  const onChoose = () => {
+    const o = options.find((x) => x.id === choose.value);
+    fields.hidden = !o;
+    rangeHint.textContent = o ? `Allowed: ${o.min} to ${o.max}.` : "";
+    if (o) {
+      from.input.value = o.from;
+      to.input.value = o.to;
+      step.input.value = o.step;
+    }
+  };
+  choose.addEventListener("change", onChoose);
+  onChoose();
+  const node = h("fieldset", { class: "sweep" }, h("legend", {}, n === 0 ? "Swept value" : "Second swept value (optional, makes a grid)"),
+    h("div", { class: "field" }, h("label", { for: id("path") }, n === 0 ? "Value to vary" : "Second value to vary"), choose, h("p", { class: "error", id: `${id("path")}-error`, role: "alert" })),
+    rangeHint, fields);
+  const value = () => {
+    const o = options.find((x) => x.id === choose.value);
+    if (!o) return null;
+    const numOr = (i) => (i.value === "" ? null : Number(i.value));
+    return { option: o, entry: { path: o.path, from: numOr(from.input), to: numOr(to.input), step: numOr(step.input) } };
+  };
+  const count = () => {
+    const v = value();
+    if (!v) return 1;
+    const { from: f, to: t, step: s } = v.entry;
+    if (![f, t, s].every((x) => typeof x === "number" && Number.isFinite(x)) || s <= 0) return NaN;
+    return Math.floor(Math.abs(t - f) / s + 1e-9) + 1;
+  };
+  return { node, value, count, inputs: [choose, from.input, to.input, step.input] };
+}
+
+export async function studyFormView(assessmentId) {
+  const a = await api.get(`/api/v1/assessments/${assessmentId}`);
+  const patient = await api.get(`/api/v1/patients/${a.patient_id}`);
+  const options = sweepablePaths().map((o) => Object.assign({ id: o.path }, o, { path: o.path.split("#")[0] }));
+  const first = sweepEditor(0, options, "orthoses.right.angle_deg", false);
+  const second = sweepEditor(1, options, "", true);
+  const name = h("input", { id: "study-name", maxlength: 200, dataset: { path: "name" }, value: "Right AFO angle" });
+  const count = h("p", { class: "hint", id: "point-count", "aria-live": "polite" });
+  const msg = h("div", { class: "error-summary", role: "alert", tabindex: "-1" });
+  const updateCount = () => {
+    const n = first.count() * second.count();
+    count.textContent = Number.isNaN(n) ? "Enter from, to and a step greater than 0." : `${n} points${n > 201 ? " \u2013 at most 201 are allowed" : ""}.`;
+  };
+  for (const i of [...first.inputs, ...second.inputs]) i.addEventListener("input", updateCount);
+  for (const i of [...first.inputs, ...second.inputs]) i.addEventListener("change", updateCount);
+  updateCount();
+  const form = h("form", { class: "panel", novalidate: true, id: "study-form" },
+    h("div", { class: "field" }, h("label", { for: "study-name" }, "Study name"), name, h("p", { class: "error", id: "study-name-error", role: "alert" })),
+    first.node, second.node, count, msg,
+    h("div", { class: "actions" }, h("button", { type: "submit", class: "primary" }, "Run study"), h("a", { class: "button", href: `#/assessments/${assessmentId}` }, "Cancel")));
+  form.addEventListener("submit", async (ev) => {
+    ev.preventDefault();
+    clearErrors(form);
+    msg.textContent = "";
+    const sweep = [];
+    const overrides = {};
+    for (const ed of [first, second]) {
+      const v = ed.value();
+      if (!v) continue;
+      sweep.push(v.entry);
+      if (v.option.overrides) {
+        // Keep a stored orthosis of the same type or a stored percent value; else set the type.
+        const stored = getPath(a.data, v.entry.path.split(".").slice(0, -1).join("."));
+        const want = v.option.overrides;
+        const wantType = getPath(want, v.entry.path.split(".").slice(0, -1).join(".") + ".type");
+        if (!(stored && typeof stored === "object" && (wantType === undefined || stored.type === wantType))) {
+          const patch = JSON.parse(JSON.stringify(want));
+          if (wantType && stored && typeof stored === "object") {
+            const container = getPath(patch, v.entry.path.split(".").slice(0, -1).join("."));
+            for (const k of Object.keys(stored)) if (!(k in container)) container[k] = null;
+          }
+          mergeInto(overrides, patch);
+        }
+      }
+    }
+    const body = { model: "posture", assessment_id: assessmentId, sweep };
+    if (Object.keys(overrides).length) body.overrides = overrides;
+    if (name.value.trim()) body.name = name.value.trim();
+    try {
+      const s = await api.post("/api/v1/studies", body);
+      go(`#/studies/${s.id}`);
+    } catch (e) {
+      const shown = showFieldError(form, e);
+      msg.textContent = shown ? "Please correct the highlighted field: " + e.message : e.message;
+      if (!shown) msg.focus();
+    }
+  });
+  return h("div", {},
+    h("p", { class: "crumbs" }, h("a", { href: "#/patients" }, "Patients"), " \u203a ", h("a", { href: `#/patients/${patient.id}` }, patient.external_id), " \u203a ", h("a", { href: `#/assessments/${a.id}` }, `Assessment version ${a.version}`), " \u203a ", "New study"),
+    h("h1", {}, `Define a study for ${patient.external_id}`),
+    h("p", { class: "hint" }, "A study predicts the posture at every value of a range, each point starting from its neighbour\u2019s solution, and gives one table and one plot."),
+    form);
+}
+
+function rowsTable(study) {
+  const keys = [];
+  for (const r of study.rows) for (const k of Object.keys(r.clinical_angles_deg || {})) if (!keys.includes(k)) keys.push(k);
+  const order = angleRows({ clinical_angles_deg: Object.fromEntries(keys.map((k) => [k, 0])) });
+  const cols = [];
+  for (const r of order) {
+    if (r.value !== undefined) cols.push([r.key, r.label]);
+    else {
+      cols.push([r.key + "_r", `${r.label} R`]);
+      cols.push([r.key + "_l", `${r.label} L`]);
+    }
+  }
+  return h("div", { class: "scroll" }, h("table", { class: "list compact", id: "study-table" },
+    h("caption", {}, "Results per point (angles in degrees)"),
+    h("thead", {}, h("tr", {}, study.sweep.map((w) => h("th", { scope: "col", class: "num" }, w.label)), h("th", { scope: "col" }, "Status"),
+      cols.map(([, l]) => h("th", { scope: "col", class: "num" }, l)), h("th", { scope: "col", class: "num" }, "Total activation"), h("th", { scope: "col", class: "num" }, "COM margin (mm)"))),
+    h("tbody", {}, study.rows.map((r) => h("tr", {},
+      r.values.map((v) => h("td", { class: "num" }, fmt(v, 1))),
+      h("td", {}, r.job_id ? h("a", { href: `#/jobs/${r.job_id}` }, statusText(r.status)) : statusText(r.status), r.reason && r.status !== "succeeded" ? h("span", { class: "hint block" }, r.reason) : null),
+      cols.map(([k]) => h("td", { class: "num" }, fmt((r.clinical_angles_deg || {})[k], 1))),
+      h("td", { class: "num" }, fmt(r.total_activation, 2)),
+      h("td", { class: "num" }, typeof r.bos_margin_m === "number" ? fmt(r.bos_margin_m * 1000, 0) : "\u2013"))))));
+}
+
+export async function studyView(id) {
+  let study = await api.get(`/api/v1/studies/${id}`);
+  const patient = study.patient_id ? await api.get(`/api/v1/patients/${study.patient_id}`).catch(() => null) : null;
+  const status = h("span", { class: `badge s-${study.status}`, id: "study-status" });
+  const bar = h("progress", { id: "study-progress", max: 1, "aria-label": "Points finished" });
+  const progText = h("span", { class: "hint", "aria-live": "polite" });
+  const plot = h("figure", { class: "figure", id: "study-plot" });
+  const table = h("div", {});
+  const cancelBtn = h("button", { type: "button", id: "cancel-study" }, "Stop study");
+  const csvBtn = h("button", { type: "button", id: "download-csv" }, "Download table (CSV)");
+  const err = h("p", { class: "error", role: "alert" });
+  cancelBtn.addEventListener("click", async () => {
+    try {
+      study = await api.del(`/api/v1/studies/${id}`);
+      await refresh(true);
+    } catch (e) {
+      err.textContent = e.message;
+    }
+  });
+  csvBtn.addEventListener("click", async () => {
+    try {
+      await api.download(`/api/v1/studies/${id}.csv`, `study-${id}.csv`);
+    } catch (e) {
+      err.textContent = e.message;
+    }
+  });
+  let lastFinished = -1;
+  const refresh = async (force) => {
+    status.className = `badge s-${study.status}`;
+    status.textContent = statusText(study.status);
+    bar.value = study.progress.fraction;
+    progText.textContent = `${study.progress.finished} of ${study.progress.total} points finished (${study.progress.succeeded} with a posture)`;
+    cancelBtn.hidden = !["queued", "running"].includes(study.status);
+    if (force || study.progress.finished !== lastFinished) {
+      lastFinished = study.progress.finished;
+      try {
+        const svg = svgNode(await api.text(`/api/v1/studies/${id}/plot.svg`), "Study plot");
+        clear(plot).append(svg, h("figcaption", {}, "Clinical angles and total activation against the swept value; crosses mark points without a result."));
+      } catch (e) {
+        clear(plot).append(h("p", { class: "muted" }, "The plot is not available: " + e.message));
+      }
+      clear(table).append(rowsTable(study));
+    }
+  };
+  await refresh(true);
+  let timer = null;
+  const poll = async () => {
+    try {
+      study = await api.get(`/api/v1/studies/${id}`);
+      await refresh(false);
+    } catch (e) {
+      err.textContent = e.message;
+    }
+    if (["queued", "running"].includes(study.status)) timer = setTimeout(poll, 700);
+  };
+  if (["queued", "running"].includes(study.status)) timer = setTimeout(poll, 500);
+  onLeave(() => clearTimeout(timer));
+  return h("div", {},
+    h("p", { class: "crumbs" }, h("a", { href: "#/patients" }, "Patients"), patient ? [" \u203a ", h("a", { href: `#/patients/${patient.id}` }, patient.external_id)] : null, " \u203a ", study.name || `Study ${id}`),
+    h("h1", {}, study.name || `Study ${id}`),
+    h("p", { class: "hint" }, study.sweep.map((w) => `${w.label}: ${w.values.length} values from ${fmt(w.values[0], 1)} to ${fmt(w.values[w.values.length - 1], 1)}`).join("; ") + `. Created ${when(study.created_at)}.`),
+    h("section", { class: "panel" }, h("p", {}, "Status: ", status), bar, " ", progText, h("div", { class: "actions no-print" }, csvBtn, cancelBtn, h("button", { type: "button", onclick: () => window.print() }, "Print")), err),
+    plot,
+    h("section", { class: "panel" }, table));
+}
