@@ -22,7 +22,8 @@ struct Options {
     /// Number of starting postures (multistart), 1 to 256 (default 1).
     #[serde(default)]
     starts: Option<u32>,
-    /// Weight of the passive-discomfort term (sect. 2.5.1), 0 to 100 (default 0).
+    /// Weight of the passive-discomfort term (sect. 2.5.1), 0 to 100 (default: the posture
+    /// model's `DEFAULT_DISCOMFORT_WEIGHT`).
     #[serde(default)]
     discomfort_weight: Option<f64>,
     /// Required margin of the centre of mass inside the base of support, 0 to 0.02 m
