@@ -6,7 +6,7 @@
 //! line with `--json`), then the total HS time and the time per variable of the large problem.
 
 use motus_nlp::ad::AutoDiff;
-use motus_nlp::problems::{collocation::CartPole, hs};
+use motus_nlp::problems::{blocks::Blocks, collocation::CartPole, hs};
 use motus_nlp::{HessianMode, Settings, Solution, Start, sqp};
 
 struct Row {
@@ -154,6 +154,28 @@ fn main() {
             print(&row);
             rows.push(row);
         }
+    }
+    if !has("--large-only") {
+        // Posture-sized stand-in: ~120 variables, ~100 constraints, dense overlapping blocks.
+        let b = Blocks::default();
+        let start = Start {
+            x: b.initial_guess(),
+            ..Default::default()
+        };
+        let n = start.x.len();
+        let problem = AutoDiff::new(b);
+        let (solution, seconds, cpu_seconds) =
+            timed(5, || sqp::solve(&problem, &start, &settings, &mut |_| {}));
+        let row = Row {
+            problem: "blocks_posture_size".into(),
+            variables: n,
+            solution,
+            reference: None,
+            seconds,
+            cpu_seconds,
+        };
+        print(&row);
+        rows.push(row);
     }
     let mut large = Vec::new();
     if !has("--hs-only") {

@@ -1,4 +1,5 @@
 //! Test and benchmark problems, shared by the tests, `cargo bench` and `motus bench`.
 
+pub mod blocks;
 pub mod collocation;
 pub mod hs;
