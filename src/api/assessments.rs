@@ -19,6 +19,10 @@ use crate::store::tokens::Principal;
 /// Body of `POST /api/v1/patients/{id}/assessments`.
 #[derive(Debug, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({"note": "initial assessment", "data": {
+    "anthropometry": {"mass_kg": 72.0, "height_m": 1.76},
+    "rom_deg": {"right": {"knee_extension_max": -10}},
+    "orthoses": {"right": {"type": "rigid_afo", "angle_deg": 5}}}}))]
 pub struct AssessmentInput {
     /// Why this version was made (at most 500 characters), e.g. "initial" or "corrected ROM".
     #[serde(default)]

@@ -40,6 +40,7 @@ pub async fn list_models(State(ctx): State<ApiContext>, _who: Principal) -> Json
 
 /// Who the bearer token is.
 #[derive(Serialize, ToSchema)]
+#[schema(example = json!({"token_id": 2, "organization_id": 1, "organization": "default", "role": "clinician"}))]
 pub struct Session {
     pub token_id: i64,
     pub organization_id: i64,

@@ -8,7 +8,10 @@ use super::{Db, Result};
 
 /// One stored assessment version.
 #[derive(Debug, Clone, Serialize, ToSchema)]
-#[schema(as = AssessmentVersion)]
+#[schema(as = AssessmentVersion, example = json!({"id": 3, "patient_id": 1, "version": 2,
+    "note": "corrected knee ROM", "created_at": "2026-01-05T10:00:00.000Z",
+    "data": {"anthropometry": {"mass_kg": 72.0, "height_m": 1.76},
+             "rom_deg": {"right": {"knee_extension_max": -10}}}}))]
 pub struct Assessment {
     pub id: i64,
     pub patient_id: i64,

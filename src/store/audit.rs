@@ -26,6 +26,8 @@ impl Action {
 
 /// One audit entry.
 #[derive(Debug, Clone, Serialize, sqlx::FromRow, ToSchema)]
+#[schema(example = json!({"id": 17, "at": "2026-01-05T10:02:00.000Z", "token_id": 2, "patient_id": 1,
+    "action": "read", "resource": "assessment", "resource_id": 3}))]
 pub struct AuditEntry {
     pub id: i64,
     pub at: String,
