@@ -53,7 +53,9 @@ fn health_docs_static_and_unknown_routes() {
 
     let r = s.call("GET", "/", None, None);
     assert_eq!(r.status, 200);
-    assert!(r.text.contains("<title>Motus</title>"));
+    let index =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/static/index.html")).unwrap();
+    assert_eq!(r.text, index, "/ serves static/index.html");
 
     let r = s.get("/api/v1/nothing-here", &s.admin);
     assert_eq!(r.status, 404);
