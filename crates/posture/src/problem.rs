@@ -103,9 +103,11 @@ enum El {
     Orthosis(usize),
     LumbarGravity,
     TotalForce(usize),
-    TotalMoment(usize),
+    TotalMomentForce(usize),
+    TotalMomentCouple(usize),
     Com,
     ComTrunk,
+    ComTranslation,
     ComLeg(usize),
     Contact { s: usize, i: usize },
     WrenchVars(usize),
@@ -162,7 +164,8 @@ impl PostureProblem {
             els.push(El::LegWrench(s));
             els.push(El::Orthosis(s));
             els.push(El::TotalForce(s));
-            els.push(El::TotalMoment(s));
+            els.push(El::TotalMomentForce(s));
+            els.push(El::TotalMomentCouple(s));
             els.push(El::ComLeg(s));
             els.push(El::WrenchVars(s));
             els.push(El::FootPose(s));
@@ -174,6 +177,7 @@ impl PostureProblem {
         els.push(El::LumbarGravity);
         els.push(El::Com);
         els.push(El::ComTrunk);
+        els.push(El::ComTranslation);
         els.push(El::Gauge);
         let mut shrunk = [[[0.0; 3]; 4]; 2];
         for s in 0..2 {
@@ -407,13 +411,19 @@ impl Elements for PostureProblem {
                 var::W + 6 * s + 1,
                 var::W + 6 * s + 2,
             ],
-            El::TotalMoment(s) => {
+            El::TotalMomentForce(s) => {
                 let mut v = vec![var::P + 3 * s, var::P + 3 * s + 1, var::P + 3 * s + 2];
-                v.extend(var::W + 6 * s..var::W + 6 * s + 6);
+                v.extend(var::W + 6 * s..var::W + 6 * s + 3);
+                v
+            }
+            El::TotalMomentCouple(s) => {
+                let mut v = vec![var::P + 3 * s + 2];
+                v.extend(var::W + 6 * s + 3..var::W + 6 * s + 6);
                 v
             }
             El::Com => vec![var::C, var::C + 1, var::C + 2],
-            El::ComTrunk => vec![0, 1, 2, 3, 4, 5, LUMBAR, LUMBAR + 1, LUMBAR + 2],
+            El::ComTrunk => vec![0, 1, 2, LUMBAR, LUMBAR + 1, LUMBAR + 2],
+            El::ComTranslation => vec![3, 4, 5],
             El::ComLeg(s) => {
                 let mut v: Vec<usize> = (0..6).collect();
                 v.extend(leg(s));
@@ -453,7 +463,9 @@ impl Elements for PostureProblem {
             }
             El::LumbarGravity => vec![LUMBAR, LUMBAR + 1, LUMBAR + 2],
             El::TotalForce(_) => vec![row::FORCE, row::FORCE + 1, row::FORCE + 2],
-            El::TotalMoment(_) => vec![row::MOMENT, row::MOMENT + 1, row::MOMENT + 2],
+            El::TotalMomentForce(_) | El::TotalMomentCouple(_) => {
+                vec![row::MOMENT, row::MOMENT + 1, row::MOMENT + 2]
+            }
             El::Com => vec![
                 row::FORCE,
                 row::FORCE + 1,
@@ -468,7 +480,9 @@ impl Elements for PostureProblem {
                 row::BOS + 1,
                 row::BOS_SUM,
             ],
-            El::ComTrunk | El::ComLeg(_) => vec![row::COM, row::COM + 1, row::COM + 2],
+            El::ComTrunk | El::ComTranslation | El::ComLeg(_) => {
+                vec![row::COM, row::COM + 1, row::COM + 2]
+            }
             El::Contact { s, i } => {
                 let mut r: Vec<usize> = (row::WRENCH + 6 * s..row::WRENCH + 6 * s + 6).collect();
                 r.extend(row::FRICTION + 16 * s + 4 * i..row::FRICTION + 16 * s + 4 * i + 4);
@@ -585,12 +599,17 @@ impl Elements for PostureProblem {
                 c[2] = f.z;
                 zero()
             }
-            El::TotalMoment(s) => {
+            El::TotalMomentForce(s) => {
                 let r = sole_rotation(&m.legs[s], x[2]);
                 let p = V3::new(x[0], D::from(m.legs[s].heel_lift), x[1]);
-                let f = r.mul_v(&V3::new(x[3], x[4], x[5]));
-                let mm = r.mul_v(&V3::new(x[6], x[7], x[8]));
-                let t = p.cross(&f) + mm;
+                let t = p.cross(&r.mul_v(&V3::new(x[3], x[4], x[5])));
+                c[0] = t.x;
+                c[1] = t.y;
+                c[2] = t.z;
+                zero()
+            }
+            El::TotalMomentCouple(s) => {
+                let t = sole_rotation(&m.legs[s], x[0]).mul_v(&V3::new(x[1], x[2], x[3]));
                 c[0] = t.x;
                 c[1] = t.y;
                 c[2] = t.z;
@@ -613,8 +632,9 @@ impl Elements for PostureProblem {
                 zero()
             }
             El::ComTrunk => {
-                let pf = pelvis_frame(&x[..6]);
-                let (t, _) = lumbar_frame(m, &x[6..9]);
+                // Rotations only; the pelvis translation enters in ComTranslation.
+                let pf = pelvis_frame(&[x[0], x[1], x[2], zero(), zero(), zero()]);
+                let (t, _) = lumbar_frame(m, &x[3..6]);
                 let torso = pf.compose(&t);
                 let p1 = pf.point_c(m.pelvis_com).scale_f(m.pelvis_mass / m.mass);
                 let p2 = torso.point_c(m.torso_com).scale_f(m.torso_mass / m.mass);
@@ -622,6 +642,13 @@ impl Elements for PostureProblem {
                 c[0] = -sum.x;
                 c[1] = -sum.y;
                 c[2] = -sum.z;
+                zero()
+            }
+            El::ComTranslation => {
+                let share = (m.pelvis_mass + m.torso_mass) / m.mass;
+                for k in 0..3 {
+                    c[k] = -x[k] * share;
+                }
                 zero()
             }
             El::ComLeg(s) => {
