@@ -117,34 +117,38 @@ impl Server {
                 l.push('\n');
             }
         });
-        let base = rx
+        let agent: ureq::Agent = ureq::Agent::config_builder()
+            .http_status_as_error(false)
+            .timeout_global(Some(Duration::from_secs(30)))
+            .build()
+            .into();
+        // Owned from here on: a failed start below still kills the process (Drop).
+        let mut server = Server {
+            child: Some(child),
+            base: String::new(),
+            dir,
+            admin: String::new(),
+            log,
+            agent,
+            keep_dir: false,
+        };
+        server.base = rx
             .recv_timeout(Duration::from_secs(60))
-            .unwrap_or_else(|_| panic!("server did not start; log:\n{}", log.lock().unwrap()));
+            .unwrap_or_else(|_| {
+                panic!("server did not start; log:\n{}", server.log.lock().unwrap())
+            });
         // Written at a first start; a data dir prepared with `token create` has none.
-        let admin = match std::fs::read_to_string(dir.join("admin-token")) {
+        server.admin = match std::fs::read_to_string(server.dir.join("admin-token")) {
             Ok(t) => t.trim().to_string(),
             Err(_) => {
-                let out = motus_cmd(&dir)
+                let out = motus_cmd(&server.dir)
                     .args(["token", "create", "--org", "default", "--role", "admin"])
                     .output()
                     .unwrap();
                 String::from_utf8(out.stdout).unwrap().trim().to_string()
             }
         };
-        let agent: ureq::Agent = ureq::Agent::config_builder()
-            .http_status_as_error(false)
-            .timeout_global(Some(Duration::from_secs(30)))
-            .build()
-            .into();
-        Server {
-            child: Some(child),
-            base,
-            dir,
-            admin,
-            log,
-            agent,
-            keep_dir: false,
-        }
+        server
     }
 
     /// Kills the process with SIGKILL (no clean shutdown) and keeps the data dir.
