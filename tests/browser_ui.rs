@@ -180,14 +180,20 @@ impl Browser {
         v["value"][ELEMENT].as_str().map(str::to_string)
     }
 
-    /// Waits for an element matching `css` (and, if given, whose text contains `text`).
+    /// Waits for an element matching `css` (and, if given, whose text contains `text`); returns
+    /// its text. Checked in the page, so a view re-rendering meanwhile does no harm.
     fn wait(&self, css: &str, text: Option<&str>, timeout: Duration) -> String {
         let t0 = Instant::now();
         loop {
-            if let Some(id) = self.try_find(css) {
+            let v = self.js(
+                "const e = document.querySelector(arguments[0]); \
+                 return e ? (e.innerText || e.textContent || '') : null;",
+                json!([css]),
+            );
+            if let Some(got) = v.as_str() {
                 match text {
-                    None => return id,
-                    Some(t) if self.text(&id).contains(t) => return id,
+                    None => return got.to_string(),
+                    Some(t) if got.contains(t) => return got.to_string(),
                     _ => {}
                 }
             }
@@ -204,15 +210,14 @@ impl Browser {
         }
     }
 
-    fn text(&self, id: &str) -> String {
-        self.call("GET", &self.s(&format!("/element/{id}/text")), None)
-            .as_str()
-            .unwrap_or("")
-            .to_string()
+    fn element(&self, css: &str) -> String {
+        self.wait(css, None, Duration::from_secs(10));
+        self.try_find(css)
+            .unwrap_or_else(|| panic!("element {css} disappeared"))
     }
 
     fn click(&self, css: &str) {
-        let id = self.wait(css, None, Duration::from_secs(10));
+        let id = self.element(css);
         self.call(
             "POST",
             &self.s(&format!("/element/{id}/click")),
@@ -222,7 +227,7 @@ impl Browser {
 
     /// Clears an input and types `text` into it (as keystrokes).
     fn fill(&self, css: &str, text: &str) {
-        let id = self.wait(css, None, Duration::from_secs(10));
+        let id = self.element(css);
         self.call(
             "POST",
             &self.s(&format!("/element/{id}/clear")),
@@ -355,11 +360,7 @@ fn browser_sign_in_patients_assessment_with_validation_error() {
         Some("250"),
         Duration::from_secs(10),
     );
-    assert!(
-        b.text(&err).contains("between 10 and 250"),
-        "{}",
-        b.text(&err)
-    );
+    assert!(err.contains("between 10 and 250"), "{err}");
     let invalid = b.js(
         "return document.getElementById('f-anthropometry-mass_kg').getAttribute('aria-invalid')",
         json!([]),
@@ -382,7 +383,10 @@ fn browser_sign_in_patients_assessment_with_validation_error() {
     b.wait("h1", Some("Assessment version 1"), Duration::from_secs(10));
     let page = b.js("return document.body.innerText", json!([]));
     let page = page.as_str().unwrap();
-    assert!(page.contains("-15°"), "{page}");
+    assert!(
+        page.contains("\u{2212}15° (cannot reach neutral)"),
+        "{page}"
+    );
     assert!(!page.contains("{\""), "raw JSON shown: {page}");
     b.screenshot_full("05-assessment-saved", 1280);
 

@@ -89,9 +89,14 @@ export function activationRows(result) {
   const rest = Object.keys(acts).filter((k) => !used.has(k)).sort();
   const pairs = new Map();
   for (const k of rest) {
-    const m = k.match(/^(.*?)(?:_(r|l)|_(right|left))$/);
-    const base = m ? m[1].replace(/_(right|left)/, "") : k;
-    const side = m ? (m[2] || m[3]).charAt(0) : null;
+    let m = k.match(/^(.*?)(?:_(r|l)|_(right|left))$/);
+    let base = m ? m[1] : k;
+    let side = m ? (m[2] || m[3]).charAt(0) : null;
+    const mid = k.match(/^(.*?)_(right|left)_(.*)$/);
+    if (!m && mid) {
+      base = `${mid[1]}_${mid[3]}`;
+      side = mid[2].charAt(0);
+    }
     if (!pairs.has(base)) pairs.set(base, { label: humanKey(base), right: undefined, left: undefined, value: undefined });
     const row = pairs.get(base);
     if (side === "r") row.right = acts[k];
@@ -151,10 +156,16 @@ export function momentRows(result) {
     }
   }
   const order = [...sources].sort((a, b) => SOURCES.indexOf(a) - SOURCES.indexOf(b));
+  const JOINTS = ["lumbar", "hip", "knee", "ankle", "subtalar", "mtp"];
+  const rank = (c) => {
+    const j = JOINTS.findIndex((x) => c.startsWith(x));
+    return (j < 0 ? 99 : j) * 10 + (c.endsWith("_r") ? 0 : c.endsWith("_l") ? 1 : 0);
+  };
+  const entries = [...table.entries()].sort((a, b) => rank(a[0]) - rank(b[0]) || a[0].localeCompare(b[0]));
   return {
     unit,
     sources: order,
-    rows: [...table.entries()].map(([c, values]) => ({ key: c, label: humanKey(c), values })),
+    rows: entries.map(([c, values]) => ({ key: c, label: humanKey(c), values })),
   };
 }
 
@@ -175,9 +186,9 @@ export function activationCell(v) {
   const pct = Math.max(0, Math.min(1, v)) * 100;
   return h(
     "td",
-    { class: "num act" },
-    h("span", { class: "bar", style: `width:${pct.toFixed(1)}%`, "aria-hidden": "true" }),
+    { class: "act" },
     h("span", { class: "barval" }, fmt(v * 100, 0) + " %"),
+    h("span", { class: "track", "aria-hidden": "true" }, h("span", { class: "bar", style: `width:${pct.toFixed(1)}%` })),
   );
 }
 

@@ -15,7 +15,7 @@ function numberField(path, label, unit, min, max, step, opts = {}) {
     class: "num",
   });
   if (opts.value !== undefined && opts.value !== null) input.value = String(opts.value);
-  const range = h("span", { class: "hint", id: `${id}-range` }, `${unit}, ${fmt(min, stepDigits(step))} to ${fmt(max, stepDigits(step))}${opts.note ? "; " + opts.note : ""}`);
+  const range = h("span", { class: "hint", id: `${id}-range` }, `Allowed ${plain(min)} to ${plain(max)} ${unit}${opts.note ? "; " + opts.note : ""}`);
   const labelEl = h("label", { for: id, class: opts.srLabel ? "sr-only" : null }, label);
   return {
     input,
@@ -24,9 +24,10 @@ function numberField(path, label, unit, min, max, step, opts = {}) {
   };
 }
 
-function stepDigits(step) {
-  if (!step || step >= 1) return 0;
-  return Math.max(0, Math.ceil(-Math.log10(step)));
+/** A limit as people write it: 10, 0.8, 0.277, with a minus sign. */
+function plain(v) {
+  const s = String(Math.round(Number(v) * 1000) / 1000);
+  return s.startsWith("-") ? "\u2212" + s.slice(1) : s;
 }
 
 /** A one-line summary of an assessment or job input for lists (no raw JSON). */
@@ -143,7 +144,7 @@ export async function assessmentFormView(patientId, fromId) {
       const nominal = (s.ref * hgt) / F.REFERENCE_HEIGHT_M;
       s.input.min = (0.7 * nominal).toFixed(3);
       s.input.max = (1.3 * nominal).toFixed(3);
-      s.range.textContent = `m, ${(0.7 * nominal).toFixed(3)} to ${(1.3 * nominal).toFixed(3)} (0.7 to 1.3 \u00d7 ${nominal.toFixed(3)} m scaled from height); leave empty to scale from height`;
+      s.range.textContent = `Allowed ${(0.7 * nominal).toFixed(3)} to ${(1.3 * nominal).toFixed(3)} m (0.7 to 1.3 \u00d7 ${nominal.toFixed(3)} m scaled from height); leave empty to scale from height`;
     }
   };
   heightInput.addEventListener("input", updateSegRanges);
@@ -289,7 +290,8 @@ function summaryTables(data) {
   })]);
   const romRows = F.ROM.map(([name, label, , , def]) => [label, ...side((s) => {
     const v = ((data.rom_deg || {})[s] || {})[name];
-    return v === undefined ? `${def}\u00b0` : `${v}\u00b0`;
+    if (v === undefined) return `${def}\u00b0`;
+    return v < 0 ? `${fmt(v, 0)}\u00b0 (cannot reach neutral)` : `${fmt(v, 0)}\u00b0`;
   })]);
   const table = (caption, head, body) => h("table", { class: "list compact" }, h("caption", {}, caption), h("thead", {}, h("tr", {}, head.map((t) => h("th", { scope: "col" }, t)))), h("tbody", {}, body.map((r) => h("tr", {}, r.map((c, i) => (i === 0 ? h("th", { scope: "row" }, c) : h("td", {}, c)))))));
   return h("div", { class: "grid2" },

@@ -13,7 +13,9 @@ function diffCell(a, b, threshold, scale = 1, digits = 1, unit = "") {
   if (typeof a !== "number" || typeof b !== "number") return h("td", { class: "num" }, "\u2013");
   const d = (b - a) * scale;
   const big = Math.abs(b - a) >= threshold;
-  return h("td", { class: "num" + (big ? " diff" : "") }, (d > 0 ? "+" : "") + fmt(d, digits) + unit, big ? h("span", { class: "sr-only" }, " (notable difference)") : null);
+  const shown = fmt(d, digits);
+  const zero = Number(d.toFixed(digits)) === 0;
+  return h("td", { class: "num" + (big ? " diff" : "") }, zero ? fmt(0, digits) : (d > 0 ? "+" : "") + shown + unit, big ? h("span", { class: "sr-only" }, " (notable difference)") : null);
 }
 
 function inputDifferences(a, b) {
@@ -39,7 +41,9 @@ function inputDifferences(a, b) {
   return rows;
 }
 
-export async function compareView(aId, bId) {
+export async function compareView(first, second) {
+  // The older prediction (usually "as is") is A, the newer (e.g. "with AFO") is B.
+  const [aId, bId] = [Math.min(first, second), Math.max(first, second)];
   const [a, b] = await Promise.all([api.get(`/api/v1/jobs/${aId}`), api.get(`/api/v1/jobs/${bId}`)]);
   const ra = a.result || {};
   const rb = b.result || {};
