@@ -350,7 +350,9 @@ pub struct RangeOfMotion {
     pub hip_external_rotation_max: f64,
     /// Knee flexion maximum, deg, -5 to 120, default 120. Bound: `knee_angle >= -max`.
     pub knee_flexion_max: f64,
-    /// Knee extension maximum, deg, -90 to 10, default 0 (straight). Negative: knee flexion
+    /// Knee extension maximum, deg, -90 to 10, default 5 (healthy adults reach 0-10 deg of
+    /// hyperextension passively; with 0 the passive end-of-range moment would act on a straight
+    /// knee). Negative: knee flexion
     /// contracture (`-20`: the knee cannot straighten beyond 20 deg of flexion); positive:
     /// hyperextension. Bound: `knee_angle <= max`.
     pub knee_extension_max: f64,
@@ -378,7 +380,7 @@ impl Default for RangeOfMotion {
             hip_internal_rotation_max: 40.0,
             hip_external_rotation_max: 40.0,
             knee_flexion_max: 120.0,
-            knee_extension_max: 0.0,
+            knee_extension_max: 5.0,
             ankle_dorsiflexion_max: 20.0,
             ankle_plantarflexion_max: 40.0,
             subtalar_inversion_max: 20.0,
