@@ -32,19 +32,20 @@ fn thread_cpu_seconds() -> f64 {
         .map_or(f64::NAN, |ns| ns * 1e-9)
 }
 
-/// Solves `repeat` times; returns the last solution and the best wall and CPU times.
+/// Solves `repeat` times; returns the last solution, the best wall time and the mean CPU time
+/// (the kernel accounts CPU time at scheduler ticks, so single short runs read as zero; the
+/// mean over the runs is unbiased).
 fn timed(repeat: usize, mut run: impl FnMut() -> Solution) -> (Solution, f64, f64) {
-    let (mut best_wall, mut best_cpu) = (f64::INFINITY, f64::INFINITY);
+    let mut best_wall = f64::INFINITY;
     let mut last = None;
+    let c0 = thread_cpu_seconds();
     for _ in 0..repeat.max(1) {
-        let c0 = thread_cpu_seconds();
         let s = run();
-        let cpu = thread_cpu_seconds() - c0;
         best_wall = best_wall.min(s.seconds);
-        best_cpu = best_cpu.min(cpu);
         last = Some(s);
     }
-    (last.unwrap(), best_wall, best_cpu)
+    let cpu = (thread_cpu_seconds() - c0) / repeat.max(1) as f64;
+    (last.unwrap(), best_wall, cpu)
 }
 
 fn json_number(v: f64) -> String {
@@ -140,7 +141,7 @@ fn main() {
             };
             let problem = AutoDiff::new(p);
             let (solution, seconds, cpu_seconds) =
-                timed(5, || sqp::solve(&problem, &start, &settings, &mut |_| {}));
+                timed(20, || sqp::solve(&problem, &start, &settings, &mut |_| {}));
             hs_seconds += seconds;
             hs_cpu += cpu_seconds;
             let row = Row {
@@ -212,7 +213,7 @@ fn main() {
             .count();
         if hs_count > 0 {
             println!(
-                "\nHS: {hs_ok}/{hs_count} solved, total solve time {:.1} ms wall, {:.1} ms CPU (best of 5 each; target < 50 ms)",
+                "\nHS: {hs_ok}/{hs_count} solved, total solve time {:.1} ms wall, {:.1} ms CPU (wall: best of 20, CPU: mean of 20; target < 50 ms)",
                 hs_seconds * 1e3,
                 hs_cpu * 1e3
             );
