@@ -98,9 +98,13 @@ fn main() {
         "overrides": {"orthoses": {"right": {"type": "rigid_afo", "angle_deg": 0}}},
         "sweep": [{"path": "orthoses.right.angle_deg", "from": -10, "to": 10, "step": 0.5}],
     });
+    let runs: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(3);
     let mut walls = Vec::new();
     let mut last = Value::Null;
-    for run in 0..3 {
+    for run in 0..runs {
         let t = Instant::now();
         let (status, s) = call("POST", "/api/v1/studies", Some(body.clone()));
         assert_eq!(status, 202, "{s}");
@@ -123,13 +127,24 @@ fn main() {
     walls.sort_by(f64::total_cmp);
     println!(
         "41-point orthosis sweep: median wall time {:.3} s (target < 1 s), min {:.3} s",
-        walls[1], walls[0]
+        walls[walls.len() / 2],
+        walls[0]
     );
     // Solver time per point, warm-started or not (from each point's job result).
     let mut warm = Vec::new();
     let mut cold = Vec::new();
+    let mut job_wall = Vec::new();
+    let mut queue_wait = Vec::new();
     for row in last["rows"].as_array().unwrap() {
         let (_, job) = call("GET", &format!("/api/v1/jobs/{}", row["job_id"]), None);
+        if let (Some(c), Some(st), Some(f)) = (
+            seconds_of_day(&job["created_at"]),
+            seconds_of_day(&job["started_at"]),
+            seconds_of_day(&job["finished_at"]),
+        ) {
+            queue_wait.push(st - c);
+            job_wall.push(f - st);
+        }
         if let Some(sec) = job["result"]["solver"]["seconds"].as_f64() {
             if row["warm_start_from"].is_null() {
                 cold.push(sec);
@@ -149,5 +164,20 @@ fn main() {
         median(&mut cold).map(|s| (s * 1e4).round() / 10.0),
         cold.len()
     );
+    println!(
+        "per point: job run time (claimed to finished) median {:?} ms, wait in queue median {:?} ms",
+        median(&mut job_wall).map(|s| (s * 1e4).round() / 10.0),
+        median(&mut queue_wait).map(|s| (s * 1e4).round() / 10.0),
+    );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Seconds since midnight of an RFC 3339 UTC timestamp (`...THH:MM:SS.fffZ`).
+fn seconds_of_day(v: &Value) -> Option<f64> {
+    let t = v.as_str()?.split('T').nth(1)?.trim_end_matches('Z');
+    let mut it = t.split(':');
+    let h: f64 = it.next()?.parse().ok()?;
+    let m: f64 = it.next()?.parse().ok()?;
+    let s: f64 = it.next()?.parse().ok()?;
+    Some(h * 3600.0 + m * 60.0 + s)
 }
