@@ -9,3 +9,4 @@ pub mod jobs;
 pub mod models;
 pub mod server;
 pub mod store;
+pub mod studies;

@@ -8,6 +8,7 @@ pub mod health;
 pub mod jobs;
 pub mod meta;
 pub mod patients;
+pub mod studies;
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -54,6 +55,7 @@ route needs `Authorization: Bearer <token>`. Errors are `{\"error\": {\"code\", 
         (name = "assessments", description = "Immutable, versioned assessments of a patient"),
         (name = "jobs", description = "Solver jobs: submit, follow, cancel, fetch results"),
         (name = "meta", description = "Models, session and audit log"),
+        (name = "studies", description = "Sweeps of one or two input values: table, CSV and plot"),
     )
 )]
 struct ApiDoc;
@@ -93,6 +95,10 @@ fn api_router() -> OpenApiRouter<ApiContext> {
         .routes(routes!(meta::list_models))
         .routes(routes!(meta::session))
         .routes(routes!(meta::list_audit))
+        .routes(routes!(studies::list_studies, studies::create_study))
+        .routes(routes!(studies::get_study, studies::cancel_study))
+        .routes(routes!(studies::study_plot))
+        .merge(OpenApiRouter::with_openapi(studies::CsvDoc::openapi()))
 }
 
 /// The OpenAPI document (also `motus openapi`, committed as `openapi/openapi.json`).
@@ -103,6 +109,7 @@ pub fn openapi() -> utoipa::openapi::OpenApi {
 /// The complete application: API, docs, static browser interface.
 pub fn app(ctx: ApiContext) -> Router {
     let (api, doc) = api_router().split_for_parts();
+    crate::studies::runner::start(ctx.db.clone(), ctx.hub.clone());
     let static_dir = ctx.config.static_dir.clone();
     let limit = ctx.config.max_body_bytes;
     let static_files = ServeDir::new(&static_dir)

@@ -5,6 +5,7 @@ pub mod assessments;
 pub mod audit;
 pub mod jobs;
 pub mod patients;
+pub mod studies;
 pub mod tokens;
 
 use std::str::FromStr;
