@@ -28,7 +28,7 @@ pub const RESCUE_STARTS: usize = 3;
 
 /// SQP iteration limit of the starts after the first (multistart and rescue starts): a spread-out
 /// start that has not converged by then is dropped rather than allowed to dominate the run time.
-pub const MAX_ITERATIONS_EXTRA_START: usize = 300;
+pub const MAX_ITERATIONS_EXTRA_START: usize = 100;
 
 /// SQP iteration limit of the first start.
 pub const MAX_ITERATIONS: usize = 3000;
