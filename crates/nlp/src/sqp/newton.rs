@@ -87,6 +87,23 @@ pub struct EqpHessian<'a> {
     pub shift: f64,
 }
 
+/// What identifies a KKT pattern: working set and Hessian structure and shift.
+#[derive(Clone, PartialEq)]
+struct EqpKey {
+    active: ActiveSet,
+    shift_bits: u64,
+    hessian_len: usize,
+    hessian_rows: usize,
+}
+
+/// The last KKT pattern and factorization, reused while the working set does not change.
+#[derive(Default)]
+pub struct EqpCache {
+    key: Option<EqpKey>,
+    pattern: Option<Pattern>,
+    factor: Option<QDLDLFactorisation<f64>>,
+}
+
 /// Result of one EQP solve on a working set.
 pub enum Eqp {
     /// The step satisfies every check: it solves the inequality QP with this Hessian.
@@ -106,6 +123,7 @@ pub fn solve_eqp<P: Problem + ?Sized>(
     active: &ActiveSet,
     hessian: &EqpHessian,
     factorizations: &mut usize,
+    cache: &mut EqpCache,
     verify: bool,
 ) -> Eqp {
     let (n, m) = (sp.n, sp.m);
@@ -121,42 +139,75 @@ pub fn solve_eqp<P: Problem + ?Sized>(
     const REG_DUAL: f64 = 1e-11;
     let reg_primal = 1e-12 + hessian.shift;
     let values = hessian.values;
-    let mut entries: Vec<(usize, usize, usize, f64)> =
-        Vec::with_capacity(values.len() + sp.jac_rows.len() + dim);
-    for k in 0..values.len() {
-        entries.push((hessian.cols[k], hessian.rows[k], k, 1.0));
-    }
-    let jac_offset = values.len();
-    for k in 0..sp.jac_rows.len() {
-        let r = kkt_row[sp.jac_rows[k]];
-        if r != usize::MAX {
-            entries.push((sp.jac_cols[k], r, jac_offset + k, 1.0));
+    // The KKT pattern and its symbolic factorization (AMD ordering, elimination tree) are kept
+    // while the working set and the Hessian structure and shift stay the same: then only the
+    // values are refilled and refactored.
+    let key = EqpKey {
+        active: active.clone(),
+        shift_bits: hessian.shift.to_bits(),
+        hessian_len: values.len(),
+        hessian_rows: hessian.rows.as_ptr() as usize,
+    };
+    if cache.key.as_ref() != Some(&key) {
+        let mut entries: Vec<(usize, usize, usize, f64)> =
+            Vec::with_capacity(values.len() + sp.jac_rows.len() + dim);
+        for k in 0..values.len() {
+            entries.push((hessian.cols[k], hessian.rows[k], k, 1.0));
         }
+        let jac_offset = values.len();
+        for k in 0..sp.jac_rows.len() {
+            let r = kkt_row[sp.jac_rows[k]];
+            if r != usize::MAX {
+                entries.push((sp.jac_cols[k], r, jac_offset + k, 1.0));
+            }
+        }
+        for (b, &(j, _)) in active.bounds.iter().enumerate() {
+            entries.push((j, n + active.rows.len() + b, CONSTANT, 1.0));
+        }
+        for j in 0..n {
+            entries.push((j, j, CONSTANT, reg_primal));
+        }
+        for r in n..dim {
+            entries.push((r, r, CONSTANT, -REG_DUAL));
+        }
+        cache.pattern = Some(Pattern::build(dim, dim, entries));
+        cache.factor = None;
+        cache.key = Some(key);
     }
-    for (b, &(j, _)) in active.bounds.iter().enumerate() {
-        entries.push((j, n + active.rows.len() + b, CONSTANT, 1.0));
-    }
-    for j in 0..n {
-        entries.push((j, j, CONSTANT, reg_primal));
-    }
-    for r in n..dim {
-        entries.push((r, r, CONSTANT, -REG_DUAL));
-    }
-    let mut pattern = Pattern::build(dim, dim, entries);
+    let pattern = cache.pattern.as_mut().expect("built above");
     let mut source = Vec::with_capacity(values.len() + point.jac.len());
     source.extend_from_slice(values);
     source.extend_from_slice(&point.jac);
     pattern.fill(&source);
-    let Ok(settings) = QDLDLSettingsBuilder::default()
-        .regularize_enable(false)
-        .build()
-    else {
-        return Eqp::Failed;
-    };
     *factorizations += 1;
-    let Ok(mut f) = QDLDLFactorisation::new(&pattern.matrix, Some(settings)) else {
-        return Eqp::Failed;
+    let refactored = match cache.factor.as_mut() {
+        Some(f) => {
+            let indices: Vec<usize> = (0..pattern.matrix.nzval.len()).collect();
+            f.update_values(&indices, &pattern.matrix.nzval);
+            f.refactor().is_ok()
+        }
+        None => {
+            let Ok(settings) = QDLDLSettingsBuilder::default()
+                .regularize_enable(false)
+                .build()
+            else {
+                return Eqp::Failed;
+            };
+            match QDLDLFactorisation::new(&pattern.matrix, Some(settings)) {
+                Ok(f) => {
+                    cache.factor = Some(f);
+                    true
+                }
+                Err(_) => false,
+            }
+        }
     };
+    if !refactored {
+        cache.key = None;
+        return Eqp::Failed;
+    }
+    let pattern = cache.pattern.as_ref().expect("built above");
+    let f = cache.factor.as_mut().expect("factored above");
     if f.positive_inertia() != n || f.D.iter().any(|d| !d.is_finite() || d.abs() < 1e-14) {
         return Eqp::Failed;
     }
@@ -299,7 +350,16 @@ pub fn active_set_eqp<P: Problem + ?Sized>(
 ) -> Option<(NewtonStep, ActiveSet)> {
     let mut w = start.clone();
     for _ in 0..=max_updates {
-        match solve_eqp(sp, point, g, &w, hessian, factorizations, true) {
+        match solve_eqp(
+            sp,
+            point,
+            g,
+            &w,
+            hessian,
+            factorizations,
+            &mut EqpCache::default(),
+            true,
+        ) {
             Eqp::Step(step) => return Some((step, w)),
             Eqp::Failed => return None,
             Eqp::Change { drop, add } => {
@@ -392,8 +452,16 @@ pub fn least_squares_multipliers<P: Problem + ?Sized>(
         values: &ones,
         shift: 0.0,
     };
-    let Eqp::Step(step) = solve_eqp(sp, point, &sp.g_lower, &active, &h, factorizations, false)
-    else {
+    let Eqp::Step(step) = solve_eqp(
+        sp,
+        point,
+        &sp.g_lower,
+        &active,
+        &h,
+        factorizations,
+        &mut EqpCache::default(),
+        false,
+    ) else {
         return None;
     };
     if step.lambda.iter().any(|v| v.abs() > 1e3) {

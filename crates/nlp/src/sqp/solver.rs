@@ -19,7 +19,7 @@ use super::data::{Point, ScaledProblem, is_finite_bound};
 use super::hessian::{HessianState, MAX_BFGS_VARIABLES};
 use super::merit::{ARMIJO, directional_derivative, merit, update_penalty};
 use super::newton::{
-    ActiveSet, Eqp, EqpHessian, NewtonStep, active_set, initial_active_set,
+    ActiveSet, Eqp, EqpCache, EqpHessian, NewtonStep, active_set, initial_active_set,
     least_squares_multipliers, solve_eqp,
 };
 use super::qp::{QpBuilder, QpInput, QpOutput, QpStatus};
@@ -272,6 +272,7 @@ struct Sqp<'s, 'p, P: Problem + ?Sized> {
     last_delta: f64,
     qp_seconds: f64,
     eqp_seconds: f64,
+    eqp_cache: EqpCache,
     /// Violation at each consecutive elastic iterate (for the stagnation test).
     elastic_history: Vec<f64>,
     /// Solve the next subproblem by Clarabel (after an EQP step the line search cut short).
@@ -334,6 +335,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             elastic_history: Vec::new(),
             qp_seconds: 0.0,
             eqp_seconds: 0.0,
+            eqp_cache: EqpCache::default(),
             hessian_current: false,
             newton_steps: 0,
             eqp_steps: 0,
@@ -516,7 +518,16 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 shift: delta,
             };
             let t = Instant::now();
-            let outcome = solve_eqp(sp, &self.point, &g, &w, &h, &mut self.factorizations, true);
+            let outcome = solve_eqp(
+                sp,
+                &self.point,
+                &g,
+                &w,
+                &h,
+                &mut self.factorizations,
+                &mut self.eqp_cache,
+                true,
+            );
             self.eqp_seconds += t.elapsed().as_secs_f64();
             match outcome {
                 Eqp::Step(step) => {
@@ -590,7 +601,16 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 shift: delta,
             },
         };
-        match solve_eqp(sp, &self.point, g, &w, &h, &mut self.factorizations, true) {
+        match solve_eqp(
+            sp,
+            &self.point,
+            g,
+            &w,
+            &h,
+            &mut self.factorizations,
+            &mut self.eqp_cache,
+            true,
+        ) {
             Eqp::Step(step) => Some(QpOutput {
                 status: QpStatus::Solved,
                 d: step.d,
