@@ -277,8 +277,17 @@ impl Browser {
     fn sign_in(&self, server: &Server) {
         self.goto(&server.url("/"));
         self.wait("#token", None, Duration::from_secs(10));
-        self.fill("#token", &server.admin);
-        self.click("form button[type=submit]");
+        // Keyboard only: the token field has the focus, Enter submits.
+        let focused = self.js(
+            "return document.activeElement && document.activeElement.id",
+            json!([]),
+        );
+        assert_eq!(
+            focused,
+            json!("token"),
+            "sign-in page does not focus the token field"
+        );
+        self.fill("#token", &format!("{}\u{E007}", server.admin));
         self.wait("h1", Some("Patients"), Duration::from_secs(10));
     }
 }
@@ -410,22 +419,23 @@ fn browser_sign_in_patients_assessment_with_validation_error() {
 fn browser_job_progress_streams_and_figure_appears() {
     let server = Server::start();
     let pid = server.patient(&server.admin, "MRN-SSE");
+    let b = Browser::start(1280, 800);
+    b.sign_in(&server);
+    // Submitted once the browser is ready, so that the page sees it running.
     let r = server.post(
         "/api/v1/jobs",
         &server.admin,
-        &json!({"kind": "diagnostic", "patient_id": pid, "input": {"steps": 12, "step_ms": 250}}),
+        &json!({"kind": "diagnostic", "patient_id": pid, "input": {"steps": 20, "step_ms": 250}}),
     );
     assert_eq!(r.status, 202, "{}", r.text);
     let id = r.json()["id"].as_i64().unwrap();
-    let b = Browser::start(1280, 800);
-    b.sign_in(&server);
     b.goto(&server.url(&format!("/#/jobs/{id}")));
     b.wait("#progress-text", Some("iteration"), Duration::from_secs(15));
     b.screenshot("07-job-live-progress");
     b.wait("#result figure svg", None, Duration::from_secs(30));
     b.wait(
         "#result",
-        Some("diagnostic: 12 steps"),
+        Some("diagnostic: 20 steps"),
         Duration::from_secs(5),
     );
     b.screenshot("08-job-finished");
