@@ -1,5 +1,5 @@
 import * as api from "../api.js";
-import { h, clear, fmt, svgNode, when } from "../dom.js";
+import { h, clear, fmt, svgNode, when, humanKey } from "../dom.js";
 import { onLeave, go } from "../app.js";
 import { angleRows, activationRows, momentRows, statusText, activationCell, totalActivation } from "../results.js";
 import { describeInput } from "./assessment.js";
@@ -122,11 +122,12 @@ export async function jobView(id) {
     else body.append(h("p", { class: "error", role: "alert" }, job.status === "cancelled" ? "This prediction was cancelled." : `The prediction failed: ${job.reason || "no reason given"}`));
   };
 
-  const title = h("h1", {}, `Posture prediction ${id}` + (patient ? ` for ${patient.external_id}` : ""));
+  const what = job.kind === "posture" ? "Posture prediction" : `${humanKey(job.kind)} job`;
+  const title = h("h1", {}, `${what} ${id}` + (patient ? ` for ${patient.external_id}` : ""));
   const page = h("div", {},
-    h("p", { class: "crumbs" }, h("a", { href: "#/patients" }, "Patients"), patient ? [" \u203a ", h("a", { href: `#/patients/${patient.id}` }, patient.external_id)] : null, job.assessment_id ? [" \u203a ", h("a", { href: `#/assessments/${job.assessment_id}` }, "Assessment")] : null, " \u203a ", `Prediction ${id}`),
+    h("p", { class: "crumbs" }, h("a", { href: "#/patients" }, "Patients"), patient ? [" \u203a ", h("a", { href: `#/patients/${patient.id}` }, patient.external_id)] : null, job.assessment_id ? [" \u203a ", h("a", { href: `#/assessments/${job.assessment_id}` }, "Assessment")] : null, " \u203a ", job.kind === "posture" ? `Prediction ${id}` : `Job ${id}`),
     title,
-    h("p", { class: "hint", id: "job-input" }, `${describeInput(job.input)}. Started ${when(job.created_at)}.`),
+    h("p", { class: "hint", id: "job-input" }, [describeInput(job.input), `Started ${when(job.created_at)}.`].filter(Boolean).join(". ")),
     live, body);
 
   if (TERMINAL.includes(job.status)) {
