@@ -114,6 +114,7 @@ pub enum Eqp {
     Failed,
 }
 
+#[allow(clippy::too_many_arguments)]
 /// Solves the EQP on `active` at `point` (constraint values `g`, which a second-order correction
 /// shifts). With `verify == false` only the linear system is solved (multiplier estimates).
 pub fn solve_eqp<P: Problem + ?Sized>(
@@ -238,14 +239,7 @@ pub fn solve_eqp<P: Problem + ?Sized>(
     let rhs_norm = rhs.iter().fold(1.0f64, |a, v| a.max(v.abs()));
     let mut res_norm = f64::INFINITY;
     for _ in 0..6 {
-        let mut corr = kkt_residual(
-            &pattern,
-            &sol,
-            &rhs,
-            n,
-            reg_primal - hessian.shift,
-            REG_DUAL,
-        );
+        let mut corr = kkt_residual(pattern, &sol, &rhs, n, reg_primal - hessian.shift, REG_DUAL);
         res_norm = corr.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         if res_norm <= 1e-15 * rhs_norm {
             break;
