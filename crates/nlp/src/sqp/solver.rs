@@ -2,16 +2,22 @@
 //! Gill, Murray & Saunders 2005):
 //!
 //! ```text
-//! scale the problem at x0; evaluate f, g and derivatives
+//! scale the problem at x0; evaluate f, g and derivatives; least-squares multipliers
 //! repeat
-//!     compute the scaled KKT residuals; stop if below tolerance (or a limit is hit)
-//!     H <- convexified Lagrangian Hessian (or damped BFGS)
-//!     d, lambda_qp <- QP(x, H)                       (elastic QP if inconsistent)
-//!     nu <- max(nu, 1.1 ||lambda_qp||)               (l1 merit penalty)
+//!     compute the scaled KKT residuals; stop if below tolerance (or a limit, or cancelled)
+//!     d, lambda_qp <- EQP on the working set of the last step      (see `newton`)
+//!                     (exact Hessian, + delta I if its reduced Hessian is indefinite,
+//!                      working-set updates until multipliers and constraints check out)
+//!                  or QP(x, convexified H) by Clarabel               (see `qp`, `hessian`)
+//!                  or, if that is inconsistent, the elastic QP with penalty steering
+//!     nu <- max(nu, 1.1 ||lambda_qp||)                 (l1 merit penalty, see `merit`)
 //!     alpha <- backtracking Armijo search on phi = f + nu ||viol||_1,
-//!              trying a second-order correction if the full step is rejected
+//!              trying up to three second-order corrections if the full step is rejected
 //!     x <- x + alpha d;  lambda <- lambda + alpha (lambda_qp - lambda)
 //! ```
+//!
+//! Infeasible ends: the feasibility QP finds no linearized reduction of the violation, or the
+//! violation stops falling for five elastic iterations.
 
 use std::time::Instant;
 
