@@ -5,13 +5,15 @@
 //! `status` decides the job's outcome, and the figure and `.mot` file come from `motus-render`
 //! and `motus_posture::mot`.
 
+use std::collections::BTreeMap;
+
 use serde::Deserialize;
 use serde_json::Value;
 
 use super::{
     ArtifactSpec, FieldError, JobControl, Model, Outcome, RunError, StopReason, parse_field,
 };
-use motus_posture::{Assessment, Control, PostureResult, SolveOptions};
+use motus_posture::{Assessment, Control, PostureResult, SolveOptions, WarmStart};
 
 pub struct Posture;
 
@@ -30,6 +32,22 @@ struct Options {
     /// (default 0.01).
     #[serde(default)]
     bos_margin_m: Option<f64>,
+    /// Start from a neighbouring solution (continuation in a study): either the `warm_start`
+    /// section of a posture result (`x` and multipliers) or its `coordinates_deg` and
+    /// `coordinates_m`.
+    #[serde(default)]
+    warm_start: Option<WarmStartOption>,
+}
+
+/// The two accepted forms of `options.warm_start`.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum WarmStartOption {
+    Point(WarmStart),
+    Coordinates {
+        coordinates_deg: BTreeMap<String, f64>,
+        coordinates_m: BTreeMap<String, f64>,
+    },
 }
 
 fn options(v: &Value) -> Result<SolveOptions, FieldError> {
@@ -62,6 +80,21 @@ fn options(v: &Value) -> Result<SolveOptions, FieldError> {
         }
         s.bos_margin_m = m;
     }
+    s.warm_start = match o.warm_start {
+        None => None,
+        Some(WarmStartOption::Point(w)) => Some(w),
+        Some(WarmStartOption::Coordinates {
+            coordinates_deg,
+            coordinates_m,
+        }) => Some(
+            WarmStart::from_coordinate_maps(&coordinates_deg, &coordinates_m).ok_or_else(|| {
+                FieldError::new(
+                    "options.warm_start",
+                    "needs every gait2392 coordinate in coordinates_deg and coordinates_m",
+                )
+            })?,
+        ),
+    };
     Ok(s)
 }
 

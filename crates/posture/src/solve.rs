@@ -7,6 +7,7 @@ use crate::model::{
     COORDINATES, LUMBAR, Model, TRUNK_GROUPS, is_translation, leg_coordinate, leg_start,
 };
 use crate::problem::{PostureProblem, row, var};
+use crate::watch::Watched;
 use motus_nlp::ad::AutoDiff;
 use motus_nlp::{HessianMode, Iteration, Settings, Solution, Start, Status, ViolationKind};
 use serde::{Deserialize, Serialize};
@@ -28,7 +29,15 @@ pub const RESCUE_STARTS: usize = 3;
 
 /// SQP iteration limit of the starts after the first (multistart and rescue starts): a spread-out
 /// start that has not converged by then is dropped rather than allowed to dominate the run time.
-pub const MAX_ITERATIONS_EXTRA_START: usize = 100;
+pub const MAX_ITERATIONS_EXTRA_START: usize = 20;
+
+/// An extra start whose iterate is this feasible (largest constraint violation) and this close to
+/// an optimum an earlier start found (every rotation within [`ABANDON_DEG`] degrees, every
+/// translation within [`ABANDON_M`] metres) is abandoned and counted as having found that
+/// optimum: the SQP converges quadratically there, so finishing would only reproduce it.
+pub const ABANDON_INFEASIBILITY: f64 = 1e-3;
+pub const ABANDON_DEG: f64 = 3.0;
+pub const ABANDON_M: f64 = 0.02;
 
 /// SQP iteration limit of the first start.
 pub const MAX_ITERATIONS: usize = 3000;
@@ -72,11 +81,15 @@ pub struct Control<'a> {
     pub progress: Option<&'a mut dyn FnMut(&Iteration)>,
 }
 
-/// The NLP point of an earlier solve, for warm starts.
-#[derive(Debug, Clone, PartialEq)]
+/// The NLP point of an earlier solve, for warm starts. Serialized in the result as
+/// `warm_start` so that a sweep can hand one point's solution to its neighbour through JSON.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct WarmStart {
     x: Vec<f64>,
+    #[serde(default)]
     constraint_multipliers: Vec<f64>,
+    #[serde(default)]
     bound_multipliers: Vec<f64>,
 }
 
@@ -241,14 +254,20 @@ pub struct PostureResult {
     /// Distinct local optima found by the starts, best first (the first is this result).
     pub optima: Vec<Optimum>,
     pub geometry: Geometry,
-    #[serde(skip)]
+    /// The NLP point (variables and multipliers) of this result, to warm-start a neighbouring
+    /// solve (`options.warm_start` of a posture job).
+    #[serde(
+        rename = "warm_start",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     #[schema(ignore)]
     warm: Option<WarmStart>,
 }
 
 impl PostureResult {
     /// The NLP point of this result, to warm-start a neighbouring solve; `None` for a result
-    /// read back from JSON (then use [`WarmStart::from_coordinates`]).
+    /// without one (then use [`WarmStart::from_coordinates`]).
     pub fn warm_start(&self) -> Option<WarmStart> {
         self.warm.clone()
     }
@@ -269,12 +288,22 @@ impl WarmStart {
     }
     /// A (cold-multiplier) start from a result's coordinates.
     pub fn from_coordinates(result: &PostureResult) -> Option<WarmStart> {
+        Self::from_coordinate_maps(&result.coordinates_deg, &result.coordinates_m)
+    }
+
+    /// A (cold-multiplier) start from coordinate maps keyed by gait2392 name (degrees for
+    /// rotations, metres for pelvis translations), as in a result's `coordinates_deg` and
+    /// `coordinates_m`. `None` when a coordinate is missing.
+    pub fn from_coordinate_maps(
+        degrees: &BTreeMap<String, f64>,
+        metres: &BTreeMap<String, f64>,
+    ) -> Option<WarmStart> {
         let mut q = [0.0; 21];
         for (i, name) in COORDINATES.iter().enumerate() {
             q[i] = if is_translation(i) {
-                *result.coordinates_m.get(*name)?
+                *metres.get(*name)?
             } else {
-                result.coordinates_deg.get(*name)?.to_radians()
+                degrees.get(*name)?.to_radians()
             };
         }
         Some(WarmStart {
@@ -333,12 +362,17 @@ pub fn solve(
     let starts = start_points(ad.elements(), options, options.starts + RESCUE_STARTS);
 
     let mut solutions: Vec<Solution> = Vec::new();
+    // Starts abandoned because they were converging onto an optimum already found: the index of
+    // that solution in `solutions`, one entry per abandoned start.
+    let mut abandoned: Vec<usize> = Vec::new();
     for (k, start) in starts.into_iter().enumerate() {
         if k >= options.starts && solutions.iter().any(|s| s.status.is_success()) {
             break;
         }
+        // Each start has its own stop flag: set by the caller's cancel flag or by abandonment.
+        let stop_flag = Arc::new(AtomicBool::new(false));
         let mut settings = Settings {
-            cancel: control.cancel.clone(),
+            cancel: Some(stop_flag.clone()),
             max_iterations: if k == 0 {
                 MAX_ITERATIONS
             } else {
@@ -354,18 +388,54 @@ pub fn solve(
             }
             settings.time_limit_seconds = Some(left.max(1e-3));
         }
-        let sol = match control.progress.as_deref_mut() {
-            Some(cb) => motus_nlp::sqp::solve(&ad, &start, &settings, cb),
-            None => motus_nlp::sqp::solve(&ad, &start, &settings, &mut |_| {}),
-        };
-        let stop = matches!(sol.status, Status::Cancelled | Status::TimeLimit);
-        solutions.push(sol);
-        if stop
-            || control
-                .cancel
+        if control
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+        {
+            stop_flag.store(true, Ordering::Relaxed);
+        }
+        let watched = Watched::new(&ad);
+        let known: Vec<usize> = (0..solutions.len())
+            .filter(|&i| solutions[i].status.is_success())
+            .collect();
+        let mut heading_to: Option<usize> = None;
+        let user_cancel = control.cancel.clone();
+        let mut progress = control.progress.as_deref_mut();
+        let sol = motus_nlp::sqp::solve(&watched, &start, &settings, &mut |it: &Iteration| {
+            if let Some(cb) = progress.as_deref_mut() {
+                cb(it);
+            }
+            if user_cancel
                 .as_ref()
                 .is_some_and(|c| c.load(Ordering::Relaxed))
-        {
+            {
+                stop_flag.store(true, Ordering::Relaxed);
+                return;
+            }
+            // Abandon an extra start once it is nearly feasible and within the abandonment
+            // distance of an optimum found before: it would only find that optimum again.
+            if k > 0 && it.primal_infeasibility < ABANDON_INFEASIBILITY {
+                let q = *watched.last_q.borrow();
+                if let Some(&i) = known
+                    .iter()
+                    .find(|&&i| near(&q, &solutions[i].x[..21], ABANDON_DEG, ABANDON_M))
+                {
+                    heading_to = Some(i);
+                    stop_flag.store(true, Ordering::Relaxed);
+                }
+            }
+        });
+        let cancelled = user_cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed));
+        if let (Some(i), false) = (heading_to, cancelled) {
+            abandoned.push(i);
+            continue;
+        }
+        let stop = matches!(sol.status, Status::Cancelled | Status::TimeLimit);
+        solutions.push(sol);
+        if stop || cancelled {
             break;
         }
     }
@@ -393,19 +463,14 @@ pub fn solve(
     let mut optima: Vec<(usize, usize)> = Vec::new(); // (solution index, count)
     for &i in order.iter().filter(|&&i| solutions[i].status.is_success()) {
         let qi = &solutions[i].x[..21];
-        if let Some(o) = optima.iter_mut().find(|(j, _)| {
-            let qj = &solutions[*j].x[..21];
-            qi.iter().zip(qj).enumerate().all(|(k, (a, b))| {
-                if is_translation(k) {
-                    (a - b).abs() < 0.005
-                } else {
-                    (a - b).abs() < 0.5f64.to_radians()
-                }
-            })
-        }) {
-            o.1 += 1;
+        let count = 1 + abandoned.iter().filter(|&&a| a == i).count();
+        if let Some(o) = optima
+            .iter_mut()
+            .find(|(j, _)| near(qi, &solutions[*j].x[..21], 0.5, 0.005))
+        {
+            o.1 += count;
         } else {
-            optima.push((i, 1));
+            optima.push((i, count));
         }
     }
     result.optima = optima
@@ -425,6 +490,18 @@ pub fn solve(
     Ok(result)
 }
 
+/// Whether two coordinate vectors (21, rad and m) agree within `deg` degrees on every rotation
+/// and `m` metres on every translation.
+fn near(a: &[f64], b: &[f64], deg: f64, m: f64) -> bool {
+    a.iter().zip(b).enumerate().all(|(k, (x, y))| {
+        if is_translation(k) {
+            (x - y).abs() < m
+        } else {
+            (x - y).abs() < deg.to_radians()
+        }
+    })
+}
+
 /// Deterministic pseudo-random numbers in [-1, 1] (a 64-bit LCG; reproducible multistarts).
 struct Lcg(u64);
 impl Lcg {
@@ -440,11 +517,19 @@ impl Lcg {
 fn start_points(p: &PostureProblem, options: &SolveOptions, count: usize) -> Vec<Start> {
     let mut out = Vec::new();
     match &options.warm_start {
-        Some(w) if w.x.len() == var::N => out.push(Start {
-            x: w.x.clone(),
-            constraint_multipliers: Some(w.constraint_multipliers.clone()),
-            bound_multipliers: Some(w.bound_multipliers.clone()),
-        }),
+        Some(w) if w.x.len() == var::N => {
+            // Multipliers from a problem of another shape (a warm start read from JSON) are
+            // dropped rather than trusted: the point alone is still a good start.
+            let m = motus_nlp::ad::Elements::num_constraints(p);
+            let lambda =
+                (w.constraint_multipliers.len() == m).then(|| w.constraint_multipliers.clone());
+            let z = (w.bound_multipliers.len() == var::N).then(|| w.bound_multipliers.clone());
+            out.push(Start {
+                x: clamp_start(p, w.x.clone()),
+                constraint_multipliers: lambda,
+                bound_multipliers: z,
+            })
+        }
         Some(w) if w.x.len() == 21 => {
             let mut q = [0.0; 21];
             q.copy_from_slice(&w.x);
@@ -464,9 +549,7 @@ fn start_points(p: &PostureProblem, options: &SolveOptions, count: usize) -> Vec
         let mut q = [0.0; 21];
         // Spread-out but plausible standing postures (deg): pelvis tilt/list/rotation, then per
         // leg hip flexion/adduction/rotation, knee, ankle, subtalar, then lumbar.
-        let spread = [
-            15.0, 5.0, 10.0, 0.0, 0.0, 0.0, 20.0, 6.0, 15.0, 25.0, 12.0, 8.0,
-        ];
+        let spread = [7.0, 3.0, 5.0, 0.0, 0.0, 0.0, 10.0, 3.0, 8.0, 12.0, 6.0, 4.0];
         for i in 0..3 {
             q[i] = (spread[i] * rng.next()).to_radians();
         }
@@ -481,7 +564,7 @@ fn start_points(p: &PostureProblem, options: &SolveOptions, count: usize) -> Vec
             }
         }
         for k in 0..3 {
-            q[LUMBAR + k] = ([15.0, 5.0, 10.0][k] * rng.next()).to_radians();
+            q[LUMBAR + k] = ([7.0, 3.0, 5.0][k] * rng.next()).to_radians();
         }
         out.push(Start {
             x: clamp_start(p, p.start_from_coordinates(&q)),
