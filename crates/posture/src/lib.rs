@@ -25,6 +25,7 @@ pub mod model;
 pub mod mot;
 pub mod problem;
 pub mod solve;
+mod watch;
 
 pub use assessment::{Assessment, FieldError};
 pub use solve::{Control, Outcome, PostureResult, SolveOptions, WarmStart, solve};
