@@ -27,9 +27,16 @@ pub const DEFAULT_DISCOMFORT_WEIGHT: f64 = 0.1;
 /// Extra starts tried when none of the requested starts succeeds.
 pub const RESCUE_STARTS: usize = 3;
 
-/// SQP iteration limit of the starts after the first (multistart and rescue starts): a spread-out
-/// start that has not converged by then is dropped rather than allowed to dominate the run time.
-pub const MAX_ITERATIONS_EXTRA_START: usize = 20;
+/// SQP iteration limit of the requested starts after the first (multistart): a spread-out start
+/// that has neither converged nor come near a known optimum by then is dropped rather than
+/// allowed to dominate the run time (measured: the starts that find an optimum do so, or come
+/// within the abandonment distance of one, in 4-9 iterations; those that do not are still
+/// wandering at 100).
+pub const MAX_ITERATIONS_EXTRA_START: usize = 12;
+
+/// SQP iteration limit of a rescue start (tried only when no requested start succeeded, so the
+/// outcome may depend on it: a looser cap).
+pub const MAX_ITERATIONS_RESCUE_START: usize = 100;
 
 /// An extra start whose iterate is this feasible (largest constraint violation) and this close to
 /// an optimum an earlier start found (every rotation within [`ABANDON_DEG`] degrees, every
@@ -375,8 +382,10 @@ pub fn solve(
             cancel: Some(stop_flag.clone()),
             max_iterations: if k == 0 {
                 MAX_ITERATIONS
-            } else {
+            } else if k < options.starts {
                 MAX_ITERATIONS_EXTRA_START
+            } else {
+                MAX_ITERATIONS_RESCUE_START
             },
             hessian: options.hessian,
             ..Settings::default()
