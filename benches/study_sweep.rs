@@ -2,7 +2,7 @@
 //! as a study, end to end through the service: HTTP request, study points, job queue, warm
 //! started posture solves, result storage. Target: under 1 s (issue 5 item 1).
 //!
-//! Run: `cargo run --release --example study_sweep` (prints the figures; no assertion on time).
+//! Run: `cargo bench -p motus --bench study_sweep` (prints the figures; no assertion on time).
 //! Starts the server in-process on a free 127.0.0.1 port with a temporary data dir and 2
 //! workers (this machine's cores).
 
