@@ -55,7 +55,8 @@ const BLOCK: usize = 8;
 ///   `DualSVec64<4>` / `DualSVec64<8>`;
 /// * Hessian of the Lagrangian: the element's Lagrangian `sigma f_e + sum_r lambda_r c_{e,r}` is
 ///   evaluated with `Dual2SVec64<4|8>` (one pass gives the whole local Hessian) or, for wider
-///   elements, with `HyperDualSVec64<8, 8>` per pair of blocks.
+///   elements, split into blocks of even widths `w <= 8`: one `Dual2SVec64<w>` pass per
+///   diagonal block and one `HyperDualSVec64<wi, wj>` pass per pair of distinct blocks.
 ///
 /// The global sparsity is the union of the elements' dense local blocks; every element's local
 /// entries are mapped once (at construction) to positions in the value arrays, so an evaluation
@@ -343,9 +344,6 @@ impl<E: Elements> AutoDiff<E> {
         let mut c4 = vec![Dual2SVec64::<4>::from_re(0.0); self.max_cons];
         let mut x8 = vec![Dual2SVec64::<8>::from_re(0.0); self.max_vars];
         let mut c8 = vec![Dual2SVec64::<8>::from_re(0.0); self.max_cons];
-        type Hd = HyperDualSVec64<BLOCK, BLOCK>;
-        let mut xh = vec![Hd::from_re(0.0); self.max_vars];
-        let mut ch = vec![Hd::from_re(0.0); self.max_cons];
         for e in 0..self.elements.num_elements() {
             let ev = self.element_vars(e);
             let ec = self.element_cons(e);
@@ -388,38 +386,171 @@ impl<E: Elements> AutoDiff<E> {
                     }
                 }
             } else {
-                for i0 in (0..k).step_by(BLOCK) {
-                    let i1 = (i0 + BLOCK).min(k);
-                    for j0 in (i0..k).step_by(BLOCK) {
-                        let j1 = (j0 + BLOCK).min(k);
-                        for (l, &v) in ev.iter().enumerate() {
-                            let mut d = Hd::from_re(x[v]);
-                            if (i0..i1).contains(&l) {
-                                d = d.derivative1(l - i0);
-                            }
-                            if (j0..j1).contains(&l) {
-                                d = d.derivative2(l - j0);
-                            }
-                            xh[l] = d;
-                        }
-                        ch[..nc].fill(Hd::from_re(0.0));
-                        let mut lag =
-                            self.elements.eval_element(e, &xh[..k], &mut ch[..nc]) * sigma;
-                        for r in 0..nc {
-                            lag += ch[r] * lambda[ec[r]];
-                        }
-                        if let Some(m) = lag.eps1eps2.0 {
-                            for a in i0..i1 {
-                                for b in j0..j1 {
-                                    h[a * k + b] = m[(a - i0, b - j0)];
-                                    h[b * k + a] = m[(a - i0, b - j0)];
-                                }
-                            }
-                        }
-                    }
-                }
+                self.wide_element_hessian(e, x, sigma, lambda, h);
             }
             visit(e, h);
+        }
+    }
+
+    /// Local Lagrangian Hessian of an element wider than [`BLOCK`]: its `k` variables are split
+    /// into `ceil(k / BLOCK)` blocks of widths as even as possible (12 = 6 + 6, 15 = 8 + 7,
+    /// 21 = 7 + 7 + 7). Each diagonal block comes from one `Dual2SVec64<w>` pass (first and
+    /// second derivatives in its `w` directions); each pair of distinct blocks from one
+    /// `HyperDualSVec64<wi, wj>` pass (its `eps1eps2` part is the mixed block). The passes are
+    /// sized to the blocks, so k = 12 costs two `Dual2<6>` and one `HyperDual<6, 6>` passes
+    /// instead of three `HyperDual<8, 8>` ones.
+    fn wide_element_hessian(&self, e: usize, x: &[f64], sigma: f64, lambda: &[f64], h: &mut [f64]) {
+        let k = self.var_ptr[e + 1] - self.var_ptr[e];
+        let nb = k.div_ceil(BLOCK);
+        let (base, rem) = (k / nb, k % nb);
+        // Block `i` starts at `i * base + min(i, rem)`; the first `rem` blocks are one wider.
+        let start = |i: usize| i * base + i.min(rem);
+        for i in 0..nb {
+            let (i0, wi) = (start(i), start(i + 1) - start(i));
+            self.diagonal_block(e, x, sigma, lambda, i0, wi, h);
+            for j in i + 1..nb {
+                let (j0, wj) = (start(j), start(j + 1) - start(j));
+                self.off_diagonal_block(e, x, sigma, lambda, (i0, wi), (j0, wj), h);
+            }
+        }
+    }
+
+    /// Dispatches a diagonal block of width `w` to the `Dual2SVec64` of that width. Blocks of
+    /// wide elements are 4..=8 wide (`k >= 9` split into `ceil(k / 8)` even blocks); any other
+    /// width (not produced by the split) uses width 8 with only the first `w` directions seeded.
+    #[allow(clippy::too_many_arguments)]
+    fn diagonal_block(
+        &self,
+        e: usize,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        i0: usize,
+        w: usize,
+        h: &mut [f64],
+    ) {
+        match w {
+            4 => self.diagonal_block_n::<4>(e, x, sigma, lambda, i0, w, h),
+            5 => self.diagonal_block_n::<5>(e, x, sigma, lambda, i0, w, h),
+            6 => self.diagonal_block_n::<6>(e, x, sigma, lambda, i0, w, h),
+            7 => self.diagonal_block_n::<7>(e, x, sigma, lambda, i0, w, h),
+            _ => self.diagonal_block_n::<BLOCK>(e, x, sigma, lambda, i0, w, h),
+        }
+    }
+
+    /// Dispatches the mixed block of two blocks of widths `wi >= wj` (even split: equal or one
+    /// apart) to the `HyperDualSVec64` of those widths; other pairs use `<8, 8>`.
+    #[allow(clippy::too_many_arguments)]
+    fn off_diagonal_block(
+        &self,
+        e: usize,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        bi: (usize, usize),
+        bj: (usize, usize),
+        h: &mut [f64],
+    ) {
+        match (bi.1, bj.1) {
+            (4, 4) => self.off_diagonal_block_nm::<4, 4>(e, x, sigma, lambda, bi, bj, h),
+            (5, 4) => self.off_diagonal_block_nm::<5, 4>(e, x, sigma, lambda, bi, bj, h),
+            (5, 5) => self.off_diagonal_block_nm::<5, 5>(e, x, sigma, lambda, bi, bj, h),
+            (6, 5) => self.off_diagonal_block_nm::<6, 5>(e, x, sigma, lambda, bi, bj, h),
+            (6, 6) => self.off_diagonal_block_nm::<6, 6>(e, x, sigma, lambda, bi, bj, h),
+            (7, 6) => self.off_diagonal_block_nm::<7, 6>(e, x, sigma, lambda, bi, bj, h),
+            (7, 7) => self.off_diagonal_block_nm::<7, 7>(e, x, sigma, lambda, bi, bj, h),
+            (8, 7) => self.off_diagonal_block_nm::<8, 7>(e, x, sigma, lambda, bi, bj, h),
+            _ => self.off_diagonal_block_nm::<BLOCK, BLOCK>(e, x, sigma, lambda, bi, bj, h),
+        }
+    }
+
+    /// One `Dual2SVec64<N>` pass seeding local variables `i0..i0 + w` (`w <= N`): writes the
+    /// `w x w` diagonal block `h[i0.., i0..]` of the element's Lagrangian Hessian.
+    #[allow(clippy::too_many_arguments)]
+    fn diagonal_block_n<const N: usize>(
+        &self,
+        e: usize,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        i0: usize,
+        w: usize,
+        h: &mut [f64],
+    ) {
+        debug_assert!(w <= N);
+        let ev = self.element_vars(e);
+        let ec = self.element_cons(e);
+        let k = ev.len();
+        let xd: Vec<Dual2SVec64<N>> = ev
+            .iter()
+            .enumerate()
+            .map(|(l, &v)| {
+                let d = Dual2SVec64::<N>::from_re(x[v]);
+                if (i0..i0 + w).contains(&l) {
+                    d.derivative(l - i0)
+                } else {
+                    d
+                }
+            })
+            .collect();
+        let mut cd = vec![Dual2SVec64::<N>::from_re(0.0); ec.len()];
+        let mut lag = self.elements.eval_element(e, &xd, &mut cd) * sigma;
+        for (c, &r) in cd.iter().zip(ec) {
+            lag += *c * lambda[r];
+        }
+        if let Some(m) = lag.v2.0 {
+            for a in 0..w {
+                for b in 0..w {
+                    h[(i0 + a) * k + i0 + b] = m[(a, b)];
+                }
+            }
+        }
+    }
+
+    /// One `HyperDualSVec64<N, M>` pass seeding `eps1` on block `bi = (start, width)` and
+    /// `eps2` on block `bj` (disjoint, widths `<= N, M`): writes the mixed block and its
+    /// transpose.
+    #[allow(clippy::too_many_arguments)]
+    fn off_diagonal_block_nm<const N: usize, const M: usize>(
+        &self,
+        e: usize,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        (i0, wi): (usize, usize),
+        (j0, wj): (usize, usize),
+        h: &mut [f64],
+    ) {
+        debug_assert!(wi <= N && wj <= M);
+        let ev = self.element_vars(e);
+        let ec = self.element_cons(e);
+        let k = ev.len();
+        let xd: Vec<HyperDualSVec64<N, M>> = ev
+            .iter()
+            .enumerate()
+            .map(|(l, &v)| {
+                let mut d = HyperDualSVec64::<N, M>::from_re(x[v]);
+                if (i0..i0 + wi).contains(&l) {
+                    d = d.derivative1(l - i0);
+                }
+                if (j0..j0 + wj).contains(&l) {
+                    d = d.derivative2(l - j0);
+                }
+                d
+            })
+            .collect();
+        let mut cd = vec![HyperDualSVec64::<N, M>::from_re(0.0); ec.len()];
+        let mut lag = self.elements.eval_element(e, &xd, &mut cd) * sigma;
+        for (c, &r) in cd.iter().zip(ec) {
+            lag += *c * lambda[r];
+        }
+        if let Some(m) = lag.eps1eps2.0 {
+            for a in 0..wi {
+                for b in 0..wj {
+                    h[(i0 + a) * k + j0 + b] = m[(a, b)];
+                    h[(j0 + b) * k + i0 + a] = m[(a, b)];
+                }
+            }
         }
     }
 

@@ -2,8 +2,9 @@
 //! gradient and Jacobian against differences of the function values, the Lagrangian Hessian
 //! against differences of the (checked) AD gradient and Jacobian. Covers the dense one-element
 //! HS problems (all code paths by width: <= 4, <= 8 and blocked > 8 variables), the cart-pole
-//! (many overlapping ten-variable elements) and a wide element of 21 variables whose rows are
-//! shared with a second element (duplicate entries must be summed).
+//! (many overlapping ten-variable elements), a wide element of 21 variables whose rows are
+//! shared with a second element (duplicate entries must be summed) and overlapping elements of
+//! 9, 12, 15, 16 and 17 variables (Hessian blocks of unequal widths).
 
 use motus_nlp::Problem;
 use motus_nlp::ad::{AutoDiff, Elements};
@@ -215,6 +216,79 @@ fn wide_and_overlapping_elements_match_finite_differences() {
     for _ in 0..3 {
         let x: Vec<f64> = (0..25).map(|_| rng.uniform(-1.0, 1.0)).collect();
         check_derivatives("wide", &problem, &x, &mut rng);
+    }
+}
+
+/// Elements of the widths whose Hessians are split into uneven or many blocks: 9 (5 + 4),
+/// 12 (6 + 6, the posture model's), 15 (8 + 7, the posture model's), 16 (8 + 8) and 17
+/// (6 + 6 + 5), overlapping in their variables and rows, with couplings across every block pair.
+struct Widths;
+
+const WIDTHS: [usize; 5] = [9, 12, 15, 16, 17];
+
+impl Widths {
+    fn first(e: usize) -> usize {
+        3 * e
+    }
+}
+
+impl Elements for Widths {
+    fn num_variables(&self) -> usize {
+        Widths::first(WIDTHS.len() - 1) + WIDTHS[WIDTHS.len() - 1]
+    }
+    fn num_constraints(&self) -> usize {
+        3
+    }
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.fill(f64::NEG_INFINITY);
+        upper.fill(f64::INFINITY);
+    }
+    fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.fill(0.0);
+        upper.fill(0.0);
+    }
+    fn num_elements(&self) -> usize {
+        WIDTHS.len()
+    }
+    fn element_variables(&self, e: usize) -> Vec<usize> {
+        (Widths::first(e)..Widths::first(e) + WIDTHS[e]).collect()
+    }
+    fn element_constraints(&self, e: usize) -> Vec<usize> {
+        if e.is_multiple_of(2) {
+            vec![0, 2]
+        } else {
+            vec![1, 0]
+        }
+    }
+    fn eval_element<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        e: usize,
+        x: &[D],
+        c: &mut [D],
+    ) -> D {
+        let k = x.len();
+        let mut f = D::from(0.0);
+        for i in 0..k {
+            // Couples each variable with its neighbour and with one across the element.
+            let j = (i + k / 2 + 1) % k;
+            f += (x[i] * x[(i + 1) % k]).sin() + x[i] * x[j] * (0.1 * (i + e) as f64);
+        }
+        let sum: D = x.iter().copied().sum();
+        c[0] = sum * sum + x[0].exp() * x[k - 1];
+        c[1] = (x[1] * x[k / 2] * x[k - 2]).cos() - x[k - 1] / (x[2] * x[2] + 1.0)
+            + x.iter().map(|v| v.powi(3)).sum::<D>();
+        f + sum.powi(2) * 0.5
+    }
+}
+
+#[test]
+fn elements_of_9_to_17_variables_match_finite_differences() {
+    let mut rng = Rng::new(1215);
+    let problem = AutoDiff::new(Widths);
+    let n = problem.num_variables();
+    for _ in 0..3 {
+        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        check_derivatives("widths", &problem, &x, &mut rng);
     }
 }
 
