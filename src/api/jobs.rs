@@ -182,55 +182,14 @@ pub async fn submit_job(
             return Err(Error::invalid(name, "must be a JSON object"));
         }
     }
-    let (mut input, patient_id, assessment_id) = match (req.assessment_id, &req.input) {
-        (Some(_), Some(_)) => {
-            return Err(Error::invalid(
-                "input",
-                "give either assessment_id or input, not both",
-            ));
-        }
-        (Some(aid), None) => {
-            if req.patient_id.is_some() {
-                return Err(Error::invalid(
-                    "patient_id",
-                    "is taken from the assessment; leave it out with assessment_id",
-                ));
-            }
-            let a = ctx
-                .db
-                .get_assessment(who.org_id, aid)
-                .await?
-                .ok_or(Error::NotFound("assessment"))?;
-            ctx.db
-                .audit(
-                    who.org_id,
-                    who.token_id,
-                    Action::Read,
-                    &[Touch {
-                        patient_id: a.patient_id,
-                        resource: "assessment",
-                        resource_id: a.id,
-                    }],
-                )
-                .await?;
-            (a.data, Some(a.patient_id), Some(a.id))
-        }
-        (None, input) => {
-            if let Some(pid) = req.patient_id {
-                ctx.db
-                    .get_patient(who.org_id, pid)
-                    .await?
-                    .ok_or(Error::NotFound("patient"))?;
-            }
-            (
-                input
-                    .clone()
-                    .unwrap_or_else(|| Value::Object(Default::default())),
-                req.patient_id,
-                None,
-            )
-        }
-    };
+    let (mut input, patient_id, assessment_id) = resolve_input(
+        &ctx,
+        &who,
+        req.assessment_id,
+        req.input.as_ref(),
+        req.patient_id,
+    )
+    .await?;
     if let Some(o) = &req.overrides {
         merge_patch(&mut input, o);
     }
@@ -620,4 +579,67 @@ mod tests {
             assert_eq!(target, want, "patch {patch}");
         }
     }
+}
+
+/// The model input of a job or study: the stored assessment `assessment_id` (same organization;
+/// the read is audited) with its patient, or the `input` given (an empty object when neither),
+/// with the `patient_id` given, which must exist in the organization. Returns
+/// `(input, patient_id, assessment_id)`.
+pub(crate) async fn resolve_input(
+    ctx: &ApiContext,
+    who: &Principal,
+    assessment_id: Option<i64>,
+    input: Option<&Value>,
+    patient_id: Option<i64>,
+) -> Result<(Value, Option<i64>, Option<i64>)> {
+    let resolved = match (assessment_id, input) {
+        (Some(_), Some(_)) => {
+            return Err(Error::invalid(
+                "input",
+                "give either assessment_id or input, not both",
+            ));
+        }
+        (Some(aid), None) => {
+            if patient_id.is_some() {
+                return Err(Error::invalid(
+                    "patient_id",
+                    "is taken from the assessment; leave it out with assessment_id",
+                ));
+            }
+            let a = ctx
+                .db
+                .get_assessment(who.org_id, aid)
+                .await?
+                .ok_or(Error::NotFound("assessment"))?;
+            ctx.db
+                .audit(
+                    who.org_id,
+                    who.token_id,
+                    Action::Read,
+                    &[Touch {
+                        patient_id: a.patient_id,
+                        resource: "assessment",
+                        resource_id: a.id,
+                    }],
+                )
+                .await?;
+            (a.data, Some(a.patient_id), Some(a.id))
+        }
+        (None, input) => {
+            if let Some(pid) = patient_id {
+                ctx.db
+                    .get_patient(who.org_id, pid)
+                    .await?
+                    .ok_or(Error::NotFound("patient"))?;
+            }
+            (
+                input
+                    .cloned()
+                    .unwrap_or_else(|| Value::Object(Default::default())),
+                patient_id,
+                None,
+            )
+        }
+    };
+    Ok(resolved)
 }

@@ -12,7 +12,7 @@ use utoipa::{IntoParams, OpenApi, ToSchema};
 use super::ApiContext;
 use super::error::{Error, ErrorBody, Result};
 use super::extract::{ApiJson, Params, PathId};
-use super::jobs::merge_patch;
+use super::jobs::{merge_patch, resolve_input};
 use crate::jobs::JobUpdate;
 use crate::models::{FieldError, Model};
 use crate::store::audit::{Action, Touch};
@@ -277,55 +277,20 @@ pub async fn create_study(
         ));
     }
     let sweep = Sweep::parse(&req.sweep).map_err(Error::from)?;
-    let (mut base, patient_id, assessment_id) = match (req.assessment_id, &req.input) {
-        (Some(_), Some(_)) => {
-            return Err(Error::invalid(
-                "input",
-                "give either assessment_id or input, not both",
-            ));
-        }
-        (Some(aid), None) => {
-            if req.patient_id.is_some() {
-                return Err(Error::invalid(
-                    "patient_id",
-                    "is taken from the assessment; leave it out with assessment_id",
-                ));
-            }
-            let a = ctx
-                .db
-                .get_assessment(who.org_id, aid)
-                .await?
-                .ok_or(Error::NotFound("assessment"))?;
-            ctx.db
-                .audit(
-                    who.org_id,
-                    who.token_id,
-                    Action::Read,
-                    &[Touch {
-                        patient_id: a.patient_id,
-                        resource: "assessment",
-                        resource_id: a.id,
-                    }],
-                )
-                .await?;
-            (a.data, Some(a.patient_id), Some(a.id))
-        }
-        (None, Some(input)) => {
-            if let Some(pid) = req.patient_id {
-                ctx.db
-                    .get_patient(who.org_id, pid)
-                    .await?
-                    .ok_or(Error::NotFound("patient"))?;
-            }
-            (input.clone(), req.patient_id, None)
-        }
-        (None, None) => {
-            return Err(Error::invalid(
-                "assessment_id",
-                "is required (or give the model input directly as input)",
-            ));
-        }
-    };
+    if req.assessment_id.is_none() && req.input.is_none() {
+        return Err(Error::invalid(
+            "assessment_id",
+            "is required (or give the model input directly as input)",
+        ));
+    }
+    let (mut base, patient_id, assessment_id) = resolve_input(
+        &ctx,
+        &who,
+        req.assessment_id,
+        req.input.as_ref(),
+        req.patient_id,
+    )
+    .await?;
     if let Some(o) = &req.overrides {
         merge_patch(&mut base, o);
     }
