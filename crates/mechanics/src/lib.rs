@@ -134,6 +134,44 @@ impl<D: DualNum<Primitive = f64> + Copy> M3<D> {
             ],
         }
     }
+    /// `self * R(axis, angle)` ([`Self::axis_angle`]) without forming `R`: each product of
+    /// two non-constant entries is the expensive operation for dual numbers, and this needs 12
+    /// of them for a coordinate axis (two columns turn) and 21 for any other axis
+    /// (`self R = c self + s self K + (1 - c) (self a) a'`), where a general product needs 27.
+    pub fn then_rotate(&self, axis: [f64; 3], angle: D) -> Self {
+        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+        let a = [axis[0] / n, axis[1] / n, axis[2] / n];
+        let (s, c) = (angle.sin(), angle.cos());
+        let m = &self.m;
+        // A coordinate axis +-e_k: columns i, j (the next two, cyclically) turn in their plane.
+        if let Some(k) =
+            (0..3).find(|&k| a[k].abs() == 1.0 && a[(k + 1) % 3] == 0.0 && a[(k + 2) % 3] == 0.0)
+        {
+            let s = if a[k] > 0.0 { s } else { -s };
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let mut out = *self;
+            for (row, o) in m.iter().zip(out.m.iter_mut()) {
+                o[i] = row[i] * c + row[j] * s;
+                o[j] = row[j] * c - row[i] * s;
+            }
+            return out;
+        }
+        let v = D::from(1.0) - c;
+        let mut out = *self;
+        for (row, o) in m.iter().zip(out.m.iter_mut()) {
+            // (self a)_r (1 - c), and (self K)_r with K the cross-product matrix of a.
+            let w = (row[0] * a[0] + row[1] * a[1] + row[2] * a[2]) * v;
+            let rk = [
+                row[1] * a[2] - row[2] * a[1],
+                row[2] * a[0] - row[0] * a[2],
+                row[0] * a[1] - row[1] * a[0],
+            ];
+            for col in 0..3 {
+                o[col] = row[col] * c + rk[col] * s + w * a[col];
+            }
+        }
+        out
+    }
     pub fn transpose(&self) -> Self {
         let m = &self.m;
         M3 {
@@ -272,7 +310,7 @@ pub fn forward_kinematics<D: DualNum<Primitive = f64> + Copy>(
         let mut axes = Vec::with_capacity(j.axes.len());
         for (k, a) in j.axes.iter().enumerate() {
             axes.push(r.mul_c(*a));
-            r = r * M3::axis_angle(*a, q[j.first_coordinate + k]);
+            r = r.then_rotate(*a, q[j.first_coordinate + k]);
         }
         out.push(BodyPose {
             frame: Frame { r, p: centre },
@@ -308,6 +346,29 @@ mod tests {
         // The axis is invariant.
         let a = r.mul_c([0.3, -0.5, 0.8]).re();
         assert!(close(a[0], 0.3, 1e-14) && close(a[1], -0.5, 1e-14) && close(a[2], 0.8, 1e-14));
+    }
+
+    #[test]
+    fn then_rotate_is_the_product_with_the_rotation() {
+        let r0 = M3::<f64>::axis_angle([0.3, -0.5, 0.8], 0.7);
+        let axes = [
+            [0.0, 0.0, 1.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0],
+            [-0.105, -0.174, 0.979],
+            [0.787, 0.604, -0.12],
+        ];
+        for a in axes {
+            for angle in [-1.1, 0.0, 0.4] {
+                let fast = r0.then_rotate(a, angle);
+                let full = r0 * M3::axis_angle(a, angle);
+                for i in 0..3 {
+                    for j in 0..3 {
+                        assert!(close(fast.m[i][j], full.m[i][j], 1e-15), "{a:?} {angle}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -37,6 +37,28 @@ pub trait Elements {
         x: &[D],
         constraints: &mut [D],
     ) -> D;
+    /// How element `e` depends on each of its local variables (same order as
+    /// [`Self::element_variables`]). Only a promise about second derivatives, used to skip
+    /// Hessian passes whose result is zero by construction; the default, every variable
+    /// [`Dependence::Nonlinear`], is always correct. A wrong promise gives a wrong Hessian, so
+    /// a problem that declares kinds should check its Hessian against finite differences.
+    fn element_dependence(&self, e: usize) -> Vec<Dependence> {
+        vec![Dependence::Nonlinear; self.element_variables(e).len()]
+    }
+}
+
+/// How an element's objective and constraint contributions depend on one local variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dependence {
+    /// Any smooth dependence.
+    Nonlinear,
+    /// Affine in this variable, with coefficients that may depend on the element's `Nonlinear`
+    /// variables (e.g. a force multiplied by a lever arm that depends on joint angles): its
+    /// second derivatives with itself and with the other `Linear` variables are zero.
+    Linear,
+    /// Affine with constant coefficients (e.g. a translation added to a position): every
+    /// second derivative involving it is zero, and it is left out of the Hessian entirely.
+    Additive,
 }
 
 use crate::problem::Problem;
@@ -48,15 +70,43 @@ use std::collections::HashMap;
 /// pairs (Hessian), so the dual numbers stay small fixed-size values on the stack.
 const BLOCK: usize = 8;
 
+/// `hess_pos` entry of a local pair that involves an [`Dependence::Additive`] variable: not in
+/// the Hessian structure.
+const ADDITIVE: usize = usize::MAX;
+
+/// Splits local variable indices into `ceil(len / BLOCK)` consecutive blocks of widths as even
+/// as possible (12 = 6 + 6, 15 = 8 + 7, 21 = 7 + 7 + 7): dual numbers sized to the blocks cost
+/// less than padding every block to `BLOCK`.
+fn split_blocks(vars: &[usize]) -> Vec<&[usize]> {
+    if vars.is_empty() {
+        return Vec::new();
+    }
+    let nb = vars.len().div_ceil(BLOCK);
+    let (base, rem) = (vars.len() / nb, vars.len() % nb);
+    let start = |i: usize| i * base + i.min(rem);
+    (0..nb).map(|i| &vars[start(i)..start(i + 1)]).collect()
+}
+
+/// What one Hessian pass over element `e` (with `k` local variables) evaluates at.
+struct Pass<'a> {
+    e: usize,
+    k: usize,
+    x: &'a [f64],
+    sigma: f64,
+    lambda: &'a [f64],
+}
+
 /// An [`Elements`] problem as a [`Problem`]: derivatives by forward-mode automatic
 /// differentiation (num-dual), assembled element by element.
 ///
 /// * gradient and Jacobian: one pass per block of at most 8 local variables with
 ///   `DualSVec64<4>` / `DualSVec64<8>`;
 /// * Hessian of the Lagrangian: the element's Lagrangian `sigma f_e + sum_r lambda_r c_{e,r}` is
-///   evaluated with `Dual2SVec64<4|8>` (one pass gives the whole local Hessian) or, for wider
-///   elements, split into blocks of even widths `w <= 8`: one `Dual2SVec64<w>` pass per
-///   diagonal block and one `HyperDualSVec64<wi, wj>` pass per pair of distinct blocks.
+///   evaluated with `Dual2SVec64<w>` seeded on its `w <= 8` nonlinear and linear variables
+///   ([`Dependence`]; one pass gives the whole local Hessian) or, for more, with the nonlinear
+///   ones split into blocks of even widths `<= 8`: one `Dual2SVec64` pass per diagonal block
+///   and one `HyperDualSVec64<wi, wj>` pass per pair of distinct blocks and per pair of a
+///   nonlinear and a linear block. Additive variables are never seeded.
 ///
 /// The global sparsity is the union of the elements' dense local blocks; every element's local
 /// entries are mapped once (at construction) to positions in the value arrays, so an evaluation
@@ -82,6 +132,9 @@ pub struct AutoDiff<E: Elements> {
     max_cons: usize,
     /// Offsets of each element's dense `k x k` block in the Hessian cache.
     block_ptr: Vec<usize>,
+    /// Per element, the local indices of its nonlinear and of its linear variables
+    /// ([`Dependence`]); additive ones are in neither.
+    hess_vars: Vec<(Vec<usize>, Vec<usize>)>,
     hessian_cache: std::sync::Mutex<Option<HessianCache>>,
 }
 
@@ -117,6 +170,7 @@ impl<E: Elements> AutoDiff<E> {
         let mut hess_ptr = vec![0];
         let mut hess_pos = Vec::new();
         let (mut max_vars, mut max_cons) = (0, 0);
+        let mut hess_vars = Vec::with_capacity(ne);
         for e in 0..ne {
             let ev = elements.element_variables(e);
             let ec = elements.element_constraints(e);
@@ -136,8 +190,22 @@ impl<E: Elements> AutoDiff<E> {
                     jac_pos.push(idx);
                 }
             }
+            let dep = elements.element_dependence(e);
+            assert_eq!(
+                dep.len(),
+                ev.len(),
+                "element {e}: one Dependence per variable"
+            );
+            let of = |kind: Dependence| -> Vec<usize> {
+                (0..ev.len()).filter(|&l| dep[l] == kind).collect()
+            };
+            hess_vars.push((of(Dependence::Nonlinear), of(Dependence::Linear)));
             for a in 0..ev.len() {
                 for b in 0..=a {
+                    if dep[a] == Dependence::Additive || dep[b] == Dependence::Additive {
+                        hess_pos.push(ADDITIVE);
+                        continue;
+                    }
                     let key = (ev[a].max(ev[b]), ev[a].min(ev[b]));
                     let next = hess_structure.len();
                     let idx = *hess_map.entry(key).or_insert(next);
@@ -163,6 +231,7 @@ impl<E: Elements> AutoDiff<E> {
         }
         AutoDiff {
             block_ptr,
+            hess_vars,
             hessian_cache: std::sync::Mutex::new(None),
             elements,
             n,
@@ -304,32 +373,40 @@ impl<E: Elements> AutoDiff<E> {
         lambda: &[f64],
         mut visit: impl FnMut(usize, &[f64]),
     ) {
-        let mut cache = self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner());
-        let hit = cache
-            .as_ref()
-            .is_some_and(|c| c.sigma == sigma && c.x == x && c.lambda == lambda);
-        if !hit {
-            let mut blocks = Vec::with_capacity(self.block_ptr[self.block_ptr.len() - 1]);
-            let mut computed = vec![false; self.elements.num_elements()];
-            blocks.resize(self.block_ptr[self.block_ptr.len() - 1], 0.0);
-            self.compute_element_hessians(x, sigma, lambda, |e, h| {
-                blocks[self.block_ptr[e]..self.block_ptr[e + 1]].copy_from_slice(h);
-                computed[e] = true;
-            });
-            *cache = Some(HessianCache {
-                x: x.to_vec(),
-                sigma,
-                lambda: lambda.to_vec(),
-                blocks,
-                computed,
-            });
-        }
-        let c = cache.as_ref().expect("filled above");
-        for e in 0..self.elements.num_elements() {
-            if c.computed[e] {
-                visit(e, &c.blocks[self.block_ptr[e]..self.block_ptr[e + 1]]);
+        // The lock is not held while computing, so that solves sharing this problem on
+        // several threads (multistart) do not wait for each other.
+        {
+            let cache = self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(c) = cache
+                .as_ref()
+                .filter(|c| c.sigma == sigma && c.x == x && c.lambda == lambda)
+            {
+                for e in 0..self.elements.num_elements() {
+                    if c.computed[e] {
+                        visit(e, &c.blocks[self.block_ptr[e]..self.block_ptr[e + 1]]);
+                    }
+                }
+                return;
             }
         }
+        let mut blocks = vec![0.0; self.block_ptr[self.block_ptr.len() - 1]];
+        let mut computed = vec![false; self.elements.num_elements()];
+        self.compute_element_hessians(x, sigma, lambda, |e, h| {
+            blocks[self.block_ptr[e]..self.block_ptr[e + 1]].copy_from_slice(h);
+            computed[e] = true;
+        });
+        for e in 0..self.elements.num_elements() {
+            if computed[e] {
+                visit(e, &blocks[self.block_ptr[e]..self.block_ptr[e + 1]]);
+            }
+        }
+        *self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner()) = Some(HessianCache {
+            x: x.to_vec(),
+            sigma,
+            lambda: lambda.to_vec(),
+            blocks,
+            computed,
+        });
     }
 
     fn compute_element_hessians(
@@ -340,215 +417,141 @@ impl<E: Elements> AutoDiff<E> {
         mut visit: impl FnMut(usize, &[f64]),
     ) {
         let mut h = vec![0.0; self.max_vars * self.max_vars];
-        let mut x4 = vec![Dual2SVec64::<4>::from_re(0.0); self.max_vars];
-        let mut c4 = vec![Dual2SVec64::<4>::from_re(0.0); self.max_cons];
-        let mut x8 = vec![Dual2SVec64::<8>::from_re(0.0); self.max_vars];
-        let mut c8 = vec![Dual2SVec64::<8>::from_re(0.0); self.max_cons];
         for e in 0..self.elements.num_elements() {
-            let ev = self.element_vars(e);
             let ec = self.element_cons(e);
-            let (k, nc) = (ev.len(), ec.len());
-            if k == 0 || (sigma == 0.0 && ec.iter().all(|&r| lambda[r] == 0.0)) {
+            let k = self.var_ptr[e + 1] - self.var_ptr[e];
+            let (nonlinear, linear) = &self.hess_vars[e];
+            if nonlinear.is_empty() || (sigma == 0.0 && ec.iter().all(|&r| lambda[r] == 0.0)) {
+                // Affine in everything it reads (or weighted by zero): no curvature.
                 continue;
             }
             let h = &mut h[..k * k];
             h.fill(0.0);
-            if k <= 4 {
-                for (l, &v) in ev.iter().enumerate() {
-                    x4[l] = Dual2SVec64::<4>::from_re(x[v]).derivative(l);
-                }
-                c4[..nc].fill(Dual2SVec64::<4>::from_re(0.0));
-                let mut lag = self.elements.eval_element(e, &x4[..k], &mut c4[..nc]) * sigma;
-                for r in 0..nc {
-                    lag += c4[r] * lambda[ec[r]];
-                }
-                if let Some(m) = lag.v2.0 {
-                    for a in 0..k {
-                        for b in 0..k {
-                            h[a * k + b] = m[(a, b)];
-                        }
-                    }
-                }
-            } else if k <= 8 {
-                for (l, &v) in ev.iter().enumerate() {
-                    x8[l] = Dual2SVec64::<8>::from_re(x[v]).derivative(l);
-                }
-                c8[..nc].fill(Dual2SVec64::<8>::from_re(0.0));
-                let mut lag = self.elements.eval_element(e, &x8[..k], &mut c8[..nc]) * sigma;
-                for r in 0..nc {
-                    lag += c8[r] * lambda[ec[r]];
-                }
-                if let Some(m) = lag.v2.0 {
-                    for a in 0..k {
-                        for b in 0..k {
-                            h[a * k + b] = m[(a, b)];
-                        }
-                    }
-                }
+            let pass = Pass {
+                e,
+                k,
+                x,
+                sigma,
+                lambda,
+            };
+            if nonlinear.len() + linear.len() <= BLOCK {
+                let mut seeded: Vec<usize> = nonlinear.iter().chain(linear).copied().collect();
+                seeded.sort_unstable();
+                self.diagonal_block(&pass, &seeded, h);
             } else {
-                self.wide_element_hessian(e, x, sigma, lambda, h);
+                // Nonlinear x nonlinear blocks, then nonlinear x linear ones; the linear x
+                // linear part is zero by the element's promise.
+                let nb = split_blocks(nonlinear);
+                let lb = split_blocks(linear);
+                for (i, bi) in nb.iter().enumerate() {
+                    self.diagonal_block(&pass, bi, h);
+                    for bj in nb[i + 1..].iter().chain(&lb) {
+                        self.off_diagonal_block(&pass, bi, bj, h);
+                    }
+                }
             }
             visit(e, h);
         }
     }
 
-    /// Local Lagrangian Hessian of an element wider than [`BLOCK`]: its `k` variables are split
-    /// into `ceil(k / BLOCK)` blocks of widths as even as possible (12 = 6 + 6, 15 = 8 + 7,
-    /// 21 = 7 + 7 + 7). Each diagonal block comes from one `Dual2SVec64<w>` pass (first and
-    /// second derivatives in its `w` directions); each pair of distinct blocks from one
-    /// `HyperDualSVec64<wi, wj>` pass (its `eps1eps2` part is the mixed block). The passes are
-    /// sized to the blocks, so k = 12 costs two `Dual2<6>` and one `HyperDual<6, 6>` passes
-    /// instead of three `HyperDual<8, 8>` ones.
-    fn wide_element_hessian(&self, e: usize, x: &[f64], sigma: f64, lambda: &[f64], h: &mut [f64]) {
-        let k = self.var_ptr[e + 1] - self.var_ptr[e];
-        let nb = k.div_ceil(BLOCK);
-        let (base, rem) = (k / nb, k % nb);
-        // Block `i` starts at `i * base + min(i, rem)`; the first `rem` blocks are one wider.
-        let start = |i: usize| i * base + i.min(rem);
-        for i in 0..nb {
-            let (i0, wi) = (start(i), start(i + 1) - start(i));
-            self.diagonal_block(e, x, sigma, lambda, i0, wi, h);
-            for j in i + 1..nb {
-                let (j0, wj) = (start(j), start(j + 1) - start(j));
-                self.off_diagonal_block(e, x, sigma, lambda, (i0, wi), (j0, wj), h);
-            }
+    /// Dispatches a diagonal block to the `Dual2SVec64` of its width (at most [`BLOCK`]).
+    fn diagonal_block(&self, pass: &Pass, seeded: &[usize], h: &mut [f64]) {
+        match seeded.len() {
+            1 => self.diagonal_block_n::<1>(pass, seeded, h),
+            2 => self.diagonal_block_n::<2>(pass, seeded, h),
+            3 => self.diagonal_block_n::<3>(pass, seeded, h),
+            4 => self.diagonal_block_n::<4>(pass, seeded, h),
+            5 => self.diagonal_block_n::<5>(pass, seeded, h),
+            6 => self.diagonal_block_n::<6>(pass, seeded, h),
+            7 => self.diagonal_block_n::<7>(pass, seeded, h),
+            _ => self.diagonal_block_n::<BLOCK>(pass, seeded, h),
         }
     }
 
-    /// Dispatches a diagonal block of width `w` to the `Dual2SVec64` of that width. Blocks of
-    /// wide elements are 4..=8 wide (`k >= 9` split into `ceil(k / 8)` even blocks); any other
-    /// width (not produced by the split) uses width 8 with only the first `w` directions seeded.
-    #[allow(clippy::too_many_arguments)]
-    fn diagonal_block(
-        &self,
-        e: usize,
-        x: &[f64],
-        sigma: f64,
-        lambda: &[f64],
-        i0: usize,
-        w: usize,
-        h: &mut [f64],
-    ) {
-        match w {
-            4 => self.diagonal_block_n::<4>(e, x, sigma, lambda, i0, w, h),
-            5 => self.diagonal_block_n::<5>(e, x, sigma, lambda, i0, w, h),
-            6 => self.diagonal_block_n::<6>(e, x, sigma, lambda, i0, w, h),
-            7 => self.diagonal_block_n::<7>(e, x, sigma, lambda, i0, w, h),
-            _ => self.diagonal_block_n::<BLOCK>(e, x, sigma, lambda, i0, w, h),
-        }
-    }
-
-    /// Dispatches the mixed block of two blocks of widths `wi >= wj` (even split: equal or one
-    /// apart) to the `HyperDualSVec64` of those widths; other pairs use `<8, 8>`.
-    #[allow(clippy::too_many_arguments)]
-    fn off_diagonal_block(
-        &self,
-        e: usize,
-        x: &[f64],
-        sigma: f64,
-        lambda: &[f64],
-        bi: (usize, usize),
-        bj: (usize, usize),
-        h: &mut [f64],
-    ) {
-        match (bi.1, bj.1) {
-            (4, 4) => self.off_diagonal_block_nm::<4, 4>(e, x, sigma, lambda, bi, bj, h),
-            (5, 4) => self.off_diagonal_block_nm::<5, 4>(e, x, sigma, lambda, bi, bj, h),
-            (5, 5) => self.off_diagonal_block_nm::<5, 5>(e, x, sigma, lambda, bi, bj, h),
-            (6, 5) => self.off_diagonal_block_nm::<6, 5>(e, x, sigma, lambda, bi, bj, h),
-            (6, 6) => self.off_diagonal_block_nm::<6, 6>(e, x, sigma, lambda, bi, bj, h),
-            (7, 6) => self.off_diagonal_block_nm::<7, 6>(e, x, sigma, lambda, bi, bj, h),
-            (7, 7) => self.off_diagonal_block_nm::<7, 7>(e, x, sigma, lambda, bi, bj, h),
-            (8, 7) => self.off_diagonal_block_nm::<8, 7>(e, x, sigma, lambda, bi, bj, h),
-            _ => self.off_diagonal_block_nm::<BLOCK, BLOCK>(e, x, sigma, lambda, bi, bj, h),
-        }
-    }
-
-    /// One `Dual2SVec64<N>` pass seeding local variables `i0..i0 + w` (`w <= N`): writes the
-    /// `w x w` diagonal block `h[i0.., i0..]` of the element's Lagrangian Hessian.
-    #[allow(clippy::too_many_arguments)]
-    fn diagonal_block_n<const N: usize>(
-        &self,
-        e: usize,
-        x: &[f64],
-        sigma: f64,
-        lambda: &[f64],
-        i0: usize,
-        w: usize,
-        h: &mut [f64],
-    ) {
-        debug_assert!(w <= N);
-        let ev = self.element_vars(e);
-        let ec = self.element_cons(e);
-        let k = ev.len();
-        let xd: Vec<Dual2SVec64<N>> = ev
-            .iter()
-            .enumerate()
-            .map(|(l, &v)| {
-                let d = Dual2SVec64::<N>::from_re(x[v]);
-                if (i0..i0 + w).contains(&l) {
-                    d.derivative(l - i0)
-                } else {
-                    d
+    /// Dispatches the mixed block of two disjoint blocks to the `HyperDualSVec64` of their
+    /// widths (each padded to at least 4, so that 25 sizes cover every pair of blocks).
+    fn off_diagonal_block(&self, pass: &Pass, bi: &[usize], bj: &[usize], h: &mut [f64]) {
+        macro_rules! dispatch {
+            ($($n:literal),*) => {
+                dispatch!(@outer [$($n),*] [$($n),*])
+            };
+            (@outer [$($n:literal),*] $all:tt) => {
+                match bi.len().max(4) {
+                    $($n => dispatch!(@inner $n $all),)*
+                    _ => unreachable!("blocks are at most {BLOCK} wide"),
                 }
-            })
+            };
+            (@inner $n:literal [$($m:literal),*]) => {
+                match bj.len().max(4) {
+                    $($m => self.off_diagonal_block_nm::<$n, $m>(pass, bi, bj, h),)*
+                    _ => unreachable!("blocks are at most {BLOCK} wide"),
+                }
+            };
+        }
+        dispatch!(4, 5, 6, 7, 8)
+    }
+
+    /// One `Dual2SVec64<N>` pass seeding the local variables `seeded` (`len <= N`): writes
+    /// their block of the element's Lagrangian Hessian.
+    fn diagonal_block_n<const N: usize>(&self, pass: &Pass, seeded: &[usize], h: &mut [f64]) {
+        debug_assert!(seeded.len() <= N);
+        let ev = self.element_vars(pass.e);
+        let ec = self.element_cons(pass.e);
+        let mut xd: Vec<Dual2SVec64<N>> = ev
+            .iter()
+            .map(|&v| Dual2SVec64::<N>::from_re(pass.x[v]))
             .collect();
+        for (d, &l) in seeded.iter().enumerate() {
+            xd[l] = xd[l].derivative(d);
+        }
         let mut cd = vec![Dual2SVec64::<N>::from_re(0.0); ec.len()];
-        let mut lag = self.elements.eval_element(e, &xd, &mut cd) * sigma;
+        let mut lag = self.elements.eval_element(pass.e, &xd, &mut cd) * pass.sigma;
         for (c, &r) in cd.iter().zip(ec) {
-            lag += *c * lambda[r];
+            lag += *c * pass.lambda[r];
         }
         if let Some(m) = lag.v2.0 {
-            for a in 0..w {
-                for b in 0..w {
-                    h[(i0 + a) * k + i0 + b] = m[(a, b)];
+            let k = pass.k;
+            for (a, &la) in seeded.iter().enumerate() {
+                for (b, &lb) in seeded.iter().enumerate() {
+                    h[la * k + lb] = m[(a, b)];
                 }
             }
         }
     }
 
-    /// One `HyperDualSVec64<N, M>` pass seeding `eps1` on block `bi = (start, width)` and
-    /// `eps2` on block `bj` (disjoint, widths `<= N, M`): writes the mixed block and its
-    /// transpose.
-    #[allow(clippy::too_many_arguments)]
+    /// One `HyperDualSVec64<N, M>` pass seeding `eps1` on the local variables `bi` and `eps2`
+    /// on `bj` (disjoint, `len <= N, M`): writes the mixed block and its transpose.
     fn off_diagonal_block_nm<const N: usize, const M: usize>(
         &self,
-        e: usize,
-        x: &[f64],
-        sigma: f64,
-        lambda: &[f64],
-        (i0, wi): (usize, usize),
-        (j0, wj): (usize, usize),
+        pass: &Pass,
+        bi: &[usize],
+        bj: &[usize],
         h: &mut [f64],
     ) {
-        debug_assert!(wi <= N && wj <= M);
-        let ev = self.element_vars(e);
-        let ec = self.element_cons(e);
-        let k = ev.len();
-        let xd: Vec<HyperDualSVec64<N, M>> = ev
+        debug_assert!(bi.len() <= N && bj.len() <= M);
+        let ev = self.element_vars(pass.e);
+        let ec = self.element_cons(pass.e);
+        let mut xd: Vec<HyperDualSVec64<N, M>> = ev
             .iter()
-            .enumerate()
-            .map(|(l, &v)| {
-                let mut d = HyperDualSVec64::<N, M>::from_re(x[v]);
-                if (i0..i0 + wi).contains(&l) {
-                    d = d.derivative1(l - i0);
-                }
-                if (j0..j0 + wj).contains(&l) {
-                    d = d.derivative2(l - j0);
-                }
-                d
-            })
+            .map(|&v| HyperDualSVec64::<N, M>::from_re(pass.x[v]))
             .collect();
+        for (d, &l) in bi.iter().enumerate() {
+            xd[l] = xd[l].derivative1(d);
+        }
+        for (d, &l) in bj.iter().enumerate() {
+            xd[l] = xd[l].derivative2(d);
+        }
         let mut cd = vec![HyperDualSVec64::<N, M>::from_re(0.0); ec.len()];
-        let mut lag = self.elements.eval_element(e, &xd, &mut cd) * sigma;
+        let mut lag = self.elements.eval_element(pass.e, &xd, &mut cd) * pass.sigma;
         for (c, &r) in cd.iter().zip(ec) {
-            lag += *c * lambda[r];
+            lag += *c * pass.lambda[r];
         }
         if let Some(m) = lag.eps1eps2.0 {
-            for a in 0..wi {
-                for b in 0..wj {
-                    h[(i0 + a) * k + j0 + b] = m[(a, b)];
-                    h[(j0 + b) * k + i0 + a] = m[(a, b)];
+            let k = pass.k;
+            for (a, &la) in bi.iter().enumerate() {
+                for (b, &lb) in bj.iter().enumerate() {
+                    h[la * k + lb] = m[(a, b)];
+                    h[lb * k + la] = m[(a, b)];
                 }
             }
         }
@@ -558,7 +561,10 @@ impl<E: Elements> AutoDiff<E> {
         let hp = &self.hess_pos[self.hess_ptr[e]..self.hess_ptr[e + 1]];
         for a in 0..k {
             for b in 0..=a {
-                values[hp[a * (a + 1) / 2 + b]] += h[a * k + b];
+                let pos = hp[a * (a + 1) / 2 + b];
+                if pos != ADDITIVE {
+                    values[pos] += h[a * k + b];
+                }
             }
         }
     }

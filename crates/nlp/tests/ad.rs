@@ -7,7 +7,7 @@
 //! 9, 12, 15, 16 and 17 variables (Hessian blocks of unequal widths).
 
 use motus_nlp::Problem;
-use motus_nlp::ad::{AutoDiff, Elements};
+use motus_nlp::ad::{AutoDiff, Dependence, Elements};
 use motus_nlp::problems::{collocation::CartPole, hs};
 use num_dual::DualNum;
 
@@ -289,6 +289,142 @@ fn elements_of_9_to_17_variables_match_finite_differences() {
     for _ in 0..3 {
         let x: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
         check_derivatives("widths", &problem, &x, &mut rng);
+    }
+}
+
+/// Elements that declare [`Dependence`]: `nonlinear` angles `q`, `linear` forces `w` whose
+/// coefficients depend on `q`, and `additive` offsets `t`, in an interleaved order. Small
+/// elements (one seeded pass) and wide ones (blocked nonlinear x nonlinear and nonlinear x
+/// linear passes) must give the Hessian that every variable declared nonlinear gives.
+struct Declared {
+    declare: bool,
+}
+
+/// Per element: (nonlinear, linear, additive) counts.
+const KINDS: [(usize, usize, usize); 4] = [(3, 2, 2), (6, 6, 3), (10, 5, 2), (9, 9, 0)];
+
+impl Declared {
+    fn kinds(e: usize) -> Vec<Dependence> {
+        let (n, l, a) = KINDS[e];
+        let mut v = Vec::new();
+        // Interleave so that the kinds are not contiguous in the local order.
+        for i in 0..n.max(l).max(a) {
+            if i < l {
+                v.push(Dependence::Linear);
+            }
+            if i < n {
+                v.push(Dependence::Nonlinear);
+            }
+            if i < a {
+                v.push(Dependence::Additive);
+            }
+        }
+        v
+    }
+    fn first(e: usize) -> usize {
+        (0..e)
+            .map(|i| KINDS[i].0 + KINDS[i].1 + KINDS[i].2 - 2)
+            .sum()
+    }
+}
+
+impl Elements for Declared {
+    fn num_variables(&self) -> usize {
+        Declared::first(KINDS.len()) + 2
+    }
+    fn num_constraints(&self) -> usize {
+        2
+    }
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.fill(f64::NEG_INFINITY);
+        upper.fill(f64::INFINITY);
+    }
+    fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.fill(0.0);
+        upper.fill(0.0);
+    }
+    fn num_elements(&self) -> usize {
+        KINDS.len()
+    }
+    fn element_variables(&self, e: usize) -> Vec<usize> {
+        // Overlapping by two with the next element (shared Hessian entries are summed).
+        let (n, l, a) = KINDS[e];
+        (Declared::first(e)..Declared::first(e) + n + l + a).collect()
+    }
+    fn element_constraints(&self, _e: usize) -> Vec<usize> {
+        vec![0, 1]
+    }
+    fn element_dependence(&self, e: usize) -> Vec<Dependence> {
+        if self.declare {
+            Declared::kinds(e)
+        } else {
+            vec![Dependence::Nonlinear; Declared::kinds(e).len()]
+        }
+    }
+    fn eval_element<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        e: usize,
+        x: &[D],
+        c: &mut [D],
+    ) -> D {
+        let kinds = Declared::kinds(e);
+        let pick = |kind| -> Vec<D> {
+            (0..x.len())
+                .filter(|&l| kinds[l] == kind)
+                .map(|l| x[l])
+                .collect()
+        };
+        let (q, w, t) = (
+            pick(Dependence::Nonlinear),
+            pick(Dependence::Linear),
+            pick(Dependence::Additive),
+        );
+        let mut f = D::from(0.0);
+        for i in 0..q.len() {
+            f += (q[i] * q[(i + 1) % q.len()]).sin() + q[i].powi(3) * 0.1;
+        }
+        let mut moment = D::from(0.0);
+        for (j, wj) in w.iter().enumerate() {
+            // A lever arm that depends on the angles, times the force.
+            moment += *wj * (q[j % q.len()].cos() + q[(j + 2) % q.len()] * q[0]);
+        }
+        let shift: D = t
+            .iter()
+            .enumerate()
+            .map(|(j, tj)| *tj * (j as f64 + 0.5))
+            .sum();
+        c[0] = moment + shift;
+        c[1] = q.iter().map(|v| v.exp()).sum::<D>() * 0.2 + w.iter().copied().sum::<D>() - shift;
+        f + shift
+    }
+}
+
+#[test]
+fn declared_dependence_gives_the_full_hessian() {
+    let mut rng = Rng::new(4242);
+    let declared = AutoDiff::new(Declared { declare: true });
+    let full = AutoDiff::new(Declared { declare: false });
+    let n = declared.num_variables();
+    assert!(
+        declared.hessian_structure().len() < full.hessian_structure().len(),
+        "additive variables must leave the structure"
+    );
+    for _ in 0..3 {
+        let x: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        check_derivatives("declared", &declared, &x, &mut rng);
+        let lambda = [rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)];
+        let a = dense_hessian(&declared, &x, 1.3, &lambda, false);
+        let b = dense_hessian(&full, &x, 1.3, &lambda, false);
+        for i in 0..n {
+            for j in 0..n {
+                assert!(
+                    close(a[i][j], b[i][j], 1e-12),
+                    "H[{i}][{j}]: {} vs {}",
+                    a[i][j],
+                    b[i][j]
+                );
+            }
+        }
     }
 }
 

@@ -409,8 +409,8 @@ impl Model {
 /// The pelvis frame in ground from the six pelvis coordinates.
 pub fn pelvis_frame<D: DualNum<Primitive = f64> + Copy>(q: &[D]) -> Frame<D> {
     let r = M3::axis_angle([0.0, 0.0, 1.0], q[0])
-        * M3::axis_angle([1.0, 0.0, 0.0], q[1])
-        * M3::axis_angle([0.0, 1.0, 0.0], q[2]);
+        .then_rotate([1.0, 0.0, 0.0], q[1])
+        .then_rotate([0.0, 1.0, 0.0], q[2]);
     Frame {
         r,
         p: V3::new(q[3], q[4], q[5]),
@@ -423,8 +423,8 @@ pub fn lumbar_frame<D: DualNum<Primitive = f64> + Copy>(
     ql: &[D],
 ) -> (Frame<D>, [V3<D>; 3]) {
     let r1 = M3::axis_angle([0.0, 0.0, 1.0], ql[0]);
-    let r2 = r1 * M3::axis_angle([1.0, 0.0, 0.0], ql[1]);
-    let r3 = r2 * M3::axis_angle([0.0, 1.0, 0.0], ql[2]);
+    let r2 = r1.then_rotate([1.0, 0.0, 0.0], ql[1]);
+    let r3 = r2.then_rotate([0.0, 1.0, 0.0], ql[2]);
     let axes = [V3::c([0.0, 0.0, 1.0]), r1.col(0), r2.col(1)];
     (
         Frame {

@@ -39,7 +39,7 @@ use crate::model::{
     lumbar_frame, pelvis_frame, sole_rotation,
 };
 use motus_mechanics::{Frame, M3, V3};
-use motus_nlp::ad::Elements;
+use motus_nlp::ad::{Dependence, Elements};
 use num_dual::DualNum;
 
 /// Variable layout.
@@ -95,11 +95,15 @@ pub const BOS_REGULARIZATION: f64 = 1e-4;
 #[derive(Debug, Clone)]
 enum El {
     Activation(usize),
-    Muscle { s: usize, curve: usize },
+    Muscle {
+        s: usize,
+        curve: usize,
+    },
     Trunk(usize),
     Passive(usize),
-    LegGravity(usize),
-    LegWrench(usize),
+    /// Joint equilibrium of one leg's 6 coordinates: gravity of the leg's bodies and the
+    /// foot's contact wrench, both in the sole frame (one leg kinematics for both).
+    LegStatics(usize),
     Orthosis(usize),
     LumbarGravity,
     TotalForce(usize),
@@ -108,11 +112,18 @@ enum El {
     Com,
     ComTrunk,
     ComTranslation,
-    ComLeg(usize),
-    Contact { s: usize, i: usize },
+    Contact {
+        s: usize,
+        i: usize,
+    },
     WrenchVars(usize),
-    FootPose(usize),
-    Bos { s: usize, i: usize },
+    /// One leg's part of the centre of mass and its sole pose (one pelvis-to-sole kinematics
+    /// for both).
+    LegWorld(usize),
+    Bos {
+        s: usize,
+        i: usize,
+    },
     Gauge,
 }
 
@@ -160,15 +171,13 @@ impl PostureProblem {
             els.push(El::Passive(i));
         }
         for s in 0..2 {
-            els.push(El::LegGravity(s));
-            els.push(El::LegWrench(s));
+            els.push(El::LegStatics(s));
             els.push(El::Orthosis(s));
             els.push(El::TotalForce(s));
             els.push(El::TotalMomentForce(s));
             els.push(El::TotalMomentCouple(s));
-            els.push(El::ComLeg(s));
             els.push(El::WrenchVars(s));
-            els.push(El::FootPose(s));
+            els.push(El::LegWorld(s));
             for i in 0..4 {
                 els.push(El::Contact { s, i });
                 els.push(El::Bos { s, i });
@@ -303,17 +312,32 @@ fn leg_in_sole<D: DualNum<Primitive = f64> + Copy>(
     s: usize,
     q: &[D; 21],
 ) -> LegInSole<D> {
-    let poses = m.leg_poses(s, q, &Frame::identity());
+    // The chain is walked from the sole up (each body frame from its child's by undoing the
+    // child's joint), so that every quantity comes out in sole coordinates directly: no frame
+    // inverse and no re-expression of points and axes, which for second-order dual numbers
+    // is most of the cost of this element.
     let leg = &m.legs[s];
-    let sole = Frame {
-        r: poses[3].frame.r,
-        p: poses[3].frame.point_c(leg.sole_origin),
-    };
-    let inv = sole.inverse();
-    let centre = [0, 1, 2, 3].map(|b| inv.point(&poses[b].joint_centre));
-    let com = [0, 1, 2, 3].map(|b| inv.point(&poses[b].frame.point_c(leg.com[b])));
-    let ax = |b: usize, k: usize| inv.r.mul_v(&poses[b].axes[k]);
-    let axis = [ax(0, 0), ax(0, 1), ax(0, 2), ax(1, 0), ax(2, 0), ax(3, 0)];
+    // The calcn frame in sole coordinates: same axes, origin at minus the sole origin.
+    let mut r = M3::identity();
+    let mut p = V3::c(leg.sole_origin.map(|v| -v));
+    let mut centre = [V3::zero(); 4];
+    let mut com = [V3::zero(); 4];
+    let mut axis = [V3::zero(); 6];
+    // Leg coordinate index of each joint's first axis: hip 0..3, knee 3, ankle 4, subtalar 5.
+    const FIRST_AXIS: [usize; 4] = [0, 3, 4, 5];
+    for b in (0..4).rev() {
+        let joint = &leg.joints[b];
+        // The body's origin is its joint centre.
+        centre[b] = p;
+        com[b] = Frame { r, p }.point_c(leg.com[b]);
+        for (k, a) in joint.axes.iter().enumerate().rev() {
+            // Before undoing rotation k, `r a_k` is the axis (rotation about a_k fixes it).
+            axis[FIRST_AXIS[b] + k] = r.mul_c(*a);
+            r = r.then_rotate(*a, -q[joint.first_coordinate + k]);
+        }
+        // Now `r` is the parent's orientation; its origin is the joint centre minus the offset.
+        p = p - r.mul_c(joint.offset);
+    }
     LegInSole { centre, axis, com }
 }
 
@@ -391,8 +415,7 @@ impl Elements for PostureProblem {
             }
             El::Trunk(k) => vec![var::T + k],
             El::Passive(i) => vec![i],
-            El::LegGravity(s) => leg(s),
-            El::LegWrench(s) => {
+            El::LegStatics(s) => {
                 let mut v = leg(s);
                 v.extend(var::W + 6 * s..var::W + 6 * s + 6);
                 v
@@ -424,14 +447,9 @@ impl Elements for PostureProblem {
             El::Com => vec![var::C, var::C + 1, var::C + 2],
             El::ComTrunk => vec![0, 1, 2, LUMBAR, LUMBAR + 1, LUMBAR + 2],
             El::ComTranslation => vec![3, 4, 5],
-            El::ComLeg(s) => {
-                let mut v: Vec<usize> = (0..6).collect();
-                v.extend(leg(s));
-                v
-            }
             El::Contact { s, i } => (0..3).map(|k| var::F + 12 * s + 3 * i + k).collect(),
             El::WrenchVars(s) => (var::W + 6 * s..var::W + 6 * s + 6).collect(),
-            El::FootPose(s) => {
+            El::LegWorld(s) => {
                 let mut v: Vec<usize> = (0..6).collect();
                 v.extend(leg(s));
                 v.extend(var::P + 3 * s..var::P + 3 * s + 3);
@@ -453,7 +471,7 @@ impl Elements for PostureProblem {
             El::Muscle { s, curve } => vec![leg_start(s) + self.curve(curve).coord as usize],
             El::Trunk(k) => vec![LUMBAR + TRUNK_GROUPS[k].1],
             El::Passive(i) => vec![i],
-            El::LegGravity(s) | El::LegWrench(s) => legrows(s),
+            El::LegStatics(s) => legrows(s),
             El::Orthosis(s) => {
                 let j = match self.model.orthoses[s] {
                     Orthosis::KneeLock { .. } => leg_start(s) + LegCoord::Knee as usize,
@@ -480,7 +498,7 @@ impl Elements for PostureProblem {
                 row::BOS + 1,
                 row::BOS_SUM,
             ],
-            El::ComTrunk | El::ComTranslation | El::ComLeg(_) => {
+            El::ComTrunk | El::ComTranslation => {
                 vec![row::COM, row::COM + 1, row::COM + 2]
             }
             El::Contact { s, i } => {
@@ -489,9 +507,27 @@ impl Elements for PostureProblem {
                 r
             }
             El::WrenchVars(s) => (row::WRENCH + 6 * s..row::WRENCH + 6 * s + 6).collect(),
-            El::FootPose(s) => (row::POSE + 6 * s..row::POSE + 6 * s + 6).collect(),
+            El::LegWorld(s) => {
+                let mut r = vec![row::COM, row::COM + 1, row::COM + 2];
+                r.extend(row::POSE + 6 * s..row::POSE + 6 * s + 6);
+                r
+            }
             El::Bos { .. } => vec![row::BOS, row::BOS + 1, row::BOS_SUM],
             El::Gauge => vec![row::GAUGE, row::GAUGE + 1, row::GAUGE + 2, row::STANCE],
+        }
+    }
+    /// Declared so that the Hessian passes skip what is zero by construction (checked against
+    /// finite differences in `tests/verification.rs`): the contact wrench enters the leg's
+    /// joint equilibrium linearly (lever arms depend on the leg angles); the pelvis translation
+    /// and the foot position on the ground enter the centre of mass and the sole position
+    /// additively.
+    fn element_dependence(&self, e: usize) -> Vec<Dependence> {
+        use Dependence::{Additive as A, Linear as L, Nonlinear as N};
+        match self.elements[e] {
+            El::LegStatics(_) => vec![N, N, N, N, N, N, L, L, L, L, L, L],
+            // pelvis rotations, pelvis translations, leg angles, sole x, sole z, heading
+            El::LegWorld(_) => vec![N, N, N, A, A, A, N, N, N, N, N, N, A, A, N],
+            _ => vec![N; self.element_variables(e).len()],
         }
     }
     fn eval_element<D: DualNum<Primitive = f64> + Copy>(
@@ -526,32 +562,23 @@ impl Elements for PostureProblem {
                     zero()
                 }
             }
-            El::LegGravity(s) => {
-                let idx: Vec<usize> = (leg_start(s)..leg_start(s) + 6).collect();
-                let q = q21(&idx, x);
-                let l = leg_in_sole(m, s, &q);
-                let tilt = m.legs[s].tilt;
-                let g = V3::c([tilt.sin(), -tilt.cos(), 0.0]);
-                for k in 0..6 {
-                    let j = leg_joint_of(k);
-                    let mut mom = V3::zero();
-                    for b in DISTAL_FROM[j]..4 {
-                        let w = g.scale_f(m.legs[s].mass[b] / m.mass);
-                        mom = mom + (l.com[b] - l.centre[j]).cross(&w);
-                    }
-                    c[k] = l.axis[k].dot(&mom);
-                }
-                zero()
-            }
-            El::LegWrench(s) => {
+            El::LegStatics(s) => {
                 let idx: Vec<usize> = (leg_start(s)..leg_start(s) + 6).collect();
                 let q = q21(&idx, &x[..6]);
                 let l = leg_in_sole(m, s, &q);
+                let tilt = m.legs[s].tilt;
+                let g = V3::c([tilt.sin(), -tilt.cos(), 0.0]);
                 let f = V3::new(x[6], x[7], x[8]);
                 let mm = V3::new(x[9], x[10], x[11]);
                 for k in 0..6 {
                     let j = leg_joint_of(k);
-                    let mom = mm - l.centre[j].cross(&f);
+                    // The contact wrench (about the sole origin) moved to the joint centre,
+                    // plus the gravity of the bodies distal to joint j.
+                    let mut mom = mm - l.centre[j].cross(&f);
+                    for b in DISTAL_FROM[j]..4 {
+                        let w = g.scale_f(m.legs[s].mass[b] / m.mass);
+                        mom = mom + (l.com[b] - l.centre[j]).cross(&w);
+                    }
                     c[k] = l.axis[k].dot(&mom);
                 }
                 zero()
@@ -651,24 +678,6 @@ impl Elements for PostureProblem {
                 }
                 zero()
             }
-            El::ComLeg(s) => {
-                let pf = pelvis_frame(&x[..6]);
-                let idx: Vec<usize> = (leg_start(s)..leg_start(s) + 6).collect();
-                let q = q21(&idx, &x[6..12]);
-                let poses = m.leg_poses(s, &q, &pf);
-                let mut sum = V3::zero();
-                for b in 0..4 {
-                    sum = sum
-                        + poses[b]
-                            .frame
-                            .point_c(m.legs[s].com[b])
-                            .scale_f(m.legs[s].mass[b] / m.mass);
-                }
-                c[0] = -sum.x;
-                c[1] = -sum.y;
-                c[2] = -sum.z;
-                zero()
-            }
             El::Contact { s, i } => {
                 let r = m.legs[s].contacts[i];
                 let f = V3::new(x[0], x[1], x[2]);
@@ -691,21 +700,37 @@ impl Elements for PostureProblem {
                 }
                 zero()
             }
-            El::FootPose(s) => {
+            El::LegWorld(s) => {
                 let pf = pelvis_frame(&x[..6]);
                 let idx: Vec<usize> = (leg_start(s)..leg_start(s) + 6).collect();
                 let q = q21(&idx, &x[6..12]);
                 let poses = m.leg_poses(s, &q, &pf);
                 let leg = &m.legs[s];
+                let mut sum = V3::zero();
+                for b in 0..4 {
+                    sum = sum
+                        + poses[b]
+                            .frame
+                            .point_c(leg.com[b])
+                            .scale_f(leg.mass[b] / m.mass);
+                }
+                c[0] = -sum.x;
+                c[1] = -sum.y;
+                c[2] = -sum.z;
                 let p = poses[3].frame.point_c(leg.sole_origin);
-                c[0] = p.x - x[12];
-                c[1] = p.y - leg.heel_lift;
-                c[2] = p.z - x[13];
+                c[3] = p.x - x[12];
+                c[4] = p.y - leg.heel_lift;
+                c[5] = p.z - x[13];
+                // The skew part of E = R_surface' R_sole (zero when the sole lies on its
+                // surface); only its six off-diagonal entries are formed.
                 let rt = sole_rotation(leg, x[14]);
-                let e: M3<D> = rt.transpose() * poses[3].frame.r;
-                c[3] = (e.m[2][1] - e.m[1][2]) * 0.5;
-                c[4] = (e.m[0][2] - e.m[2][0]) * 0.5;
-                c[5] = (e.m[1][0] - e.m[0][1]) * 0.5;
+                let rs = &poses[3].frame.r;
+                let e = |i: usize, j: usize| {
+                    rt.m[0][i] * rs.m[0][j] + rt.m[1][i] * rs.m[1][j] + rt.m[2][i] * rs.m[2][j]
+                };
+                c[6] = (e(2, 1) - e(1, 2)) * 0.5;
+                c[7] = (e(0, 2) - e(2, 0)) * 0.5;
+                c[8] = (e(1, 0) - e(0, 1)) * 0.5;
                 zero()
             }
             El::Bos { s, i } => {
@@ -750,4 +775,57 @@ pub fn afo_stop_moment<D: DualNum<Primitive = f64> + Copy>(
         mo -= softplus((q - df.to_radians()) / AFO_STOP_W_RAD) * k;
     }
     mo
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assessment::Assessment;
+
+    /// The leg in sole coordinates the direct way: forward kinematics from the hip, then every
+    /// point and axis re-expressed through the inverse of the sole frame.
+    fn leg_in_sole_by_inverse(m: &Model, s: usize, q: &[f64; 21]) -> LegInSole<f64> {
+        let poses = m.leg_poses(s, q, &Frame::identity());
+        let leg = &m.legs[s];
+        let sole = Frame {
+            r: poses[3].frame.r,
+            p: poses[3].frame.point_c(leg.sole_origin),
+        };
+        let inv = sole.inverse();
+        let centre = [0, 1, 2, 3].map(|b| inv.point(&poses[b].joint_centre));
+        let com = [0, 1, 2, 3].map(|b| inv.point(&poses[b].frame.point_c(leg.com[b])));
+        let ax = |b: usize, k: usize| inv.r.mul_v(&poses[b].axes[k]);
+        let axis = [ax(0, 0), ax(0, 1), ax(0, 2), ax(1, 0), ax(2, 0), ax(3, 0)];
+        LegInSole { centre, axis, com }
+    }
+
+    #[test]
+    fn leg_from_the_sole_up_matches_forward_kinematics_and_inverse() {
+        let m = Model::new(&Assessment::typical_adult(70.0, 1.7));
+        for s in 0..2 {
+            for trial in 0..5 {
+                let mut q = [0.0; 21];
+                for k in 0..6 {
+                    q[leg_start(s) + k] = 0.6 * ((trial * 6 + k) as f64 * 1.7 + s as f64).sin();
+                }
+                let a = leg_in_sole(&m, s, &q);
+                let b = leg_in_sole_by_inverse(&m, s, &q);
+                let pairs = a
+                    .centre
+                    .iter()
+                    .zip(&b.centre)
+                    .chain(a.com.iter().zip(&b.com))
+                    .chain(a.axis.iter().zip(&b.axis));
+                for (u, v) in pairs {
+                    let d = (*u - *v).norm();
+                    assert!(
+                        d < 1e-12,
+                        "side {s} trial {trial}: {:?} vs {:?}",
+                        u.re(),
+                        v.re()
+                    );
+                }
+            }
+        }
+    }
 }
