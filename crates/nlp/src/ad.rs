@@ -135,8 +135,13 @@ pub struct AutoDiff<E: Elements> {
     /// Per element, the local indices of its nonlinear and of its linear variables
     /// ([`Dependence`]); additive ones are in neither.
     hess_vars: Vec<(Vec<usize>, Vec<usize>)>,
-    hessian_cache: std::sync::Mutex<Option<HessianCache>>,
+    /// The last local Hessians computed by each thread (solves of one problem may run on
+    /// several threads, each asking for its own points), at most [`CACHED_THREADS`] entries.
+    hessian_cache: std::sync::Mutex<Vec<(std::thread::ThreadId, HessianCache)>>,
 }
+
+/// Threads whose last Hessian evaluation is kept (the oldest entry is replaced).
+const CACHED_THREADS: usize = 16;
 
 /// Local Lagrangian Hessians of every element at one `(x, sigma, lambda)`.
 struct HessianCache {
@@ -232,7 +237,7 @@ impl<E: Elements> AutoDiff<E> {
         AutoDiff {
             block_ptr,
             hess_vars,
-            hessian_cache: std::sync::Mutex::new(None),
+            hessian_cache: std::sync::Mutex::new(Vec::new()),
             elements,
             n,
             m,
@@ -377,9 +382,10 @@ impl<E: Elements> AutoDiff<E> {
         // several threads (multistart) do not wait for each other.
         {
             let cache = self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner());
-            if let Some(c) = cache
-                .as_ref()
-                .filter(|c| c.sigma == sigma && c.x == x && c.lambda == lambda)
+            let me = std::thread::current().id();
+            if let Some((_, c)) = cache
+                .iter()
+                .find(|(id, c)| *id == me && c.sigma == sigma && c.x == x && c.lambda == lambda)
             {
                 for e in 0..self.elements.num_elements() {
                     if c.computed[e] {
@@ -400,13 +406,23 @@ impl<E: Elements> AutoDiff<E> {
                 visit(e, &blocks[self.block_ptr[e]..self.block_ptr[e + 1]]);
             }
         }
-        *self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner()) = Some(HessianCache {
+        let fresh = HessianCache {
             x: x.to_vec(),
             sigma,
             lambda: lambda.to_vec(),
             blocks,
             computed,
-        });
+        };
+        let me = std::thread::current().id();
+        let mut cache = self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(entry) = cache.iter_mut().find(|(id, _)| *id == me) {
+            entry.1 = fresh;
+        } else {
+            if cache.len() >= CACHED_THREADS {
+                cache.remove(0);
+            }
+            cache.push((me, fresh));
+        }
     }
 
     fn compute_element_hessians(

@@ -23,6 +23,7 @@ pub mod curves;
 pub mod geometry;
 pub mod model;
 pub mod mot;
+mod multistart;
 pub mod problem;
 pub mod solve;
 mod watch;

@@ -7,13 +7,12 @@ use crate::model::{
     COORDINATES, LUMBAR, Model, TRUNK_GROUPS, is_translation, leg_coordinate, leg_start,
 };
 use crate::problem::{PostureProblem, row, var};
-use crate::watch::Watched;
 use motus_nlp::ad::AutoDiff;
-use motus_nlp::{HessianMode, Iteration, Settings, Solution, Start, Status, ViolationKind};
+use motus_nlp::{HessianMode, Iteration, Solution, Start, Status, ViolationKind};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 use utoipa::ToSchema;
 
@@ -368,85 +367,15 @@ pub fn solve(
     // start has succeeded (a single failed start is not yet evidence that no posture exists).
     let starts = start_points(ad.elements(), options, options.starts + RESCUE_STARTS);
 
-    let mut solutions: Vec<Solution> = Vec::new();
-    // Starts abandoned because they were converging onto an optimum already found: the index of
-    // that solution in `solutions`, one entry per abandoned start.
-    let mut abandoned: Vec<usize> = Vec::new();
-    for (k, start) in starts.into_iter().enumerate() {
-        if k >= options.starts && solutions.iter().any(|s| s.status.is_success()) {
-            break;
-        }
-        // Each start has its own stop flag: set by the caller's cancel flag or by abandonment.
-        let stop_flag = Arc::new(AtomicBool::new(false));
-        let mut settings = Settings {
-            cancel: Some(stop_flag.clone()),
-            max_iterations: if k == 0 {
-                MAX_ITERATIONS
-            } else if k < options.starts {
-                MAX_ITERATIONS_EXTRA_START
-            } else {
-                MAX_ITERATIONS_RESCUE_START
-            },
-            hessian: options.hessian,
-            ..Settings::default()
-        };
-        if let Some(limit) = control.time_limit {
-            let left = limit.saturating_sub(clock.elapsed()).as_secs_f64();
-            if left <= 0.0 && !solutions.is_empty() {
-                break;
-            }
-            settings.time_limit_seconds = Some(left.max(1e-3));
-        }
-        if control
-            .cancel
-            .as_ref()
-            .is_some_and(|c| c.load(Ordering::Relaxed))
-        {
-            stop_flag.store(true, Ordering::Relaxed);
-        }
-        let watched = Watched::new(&ad);
-        let known: Vec<usize> = (0..solutions.len())
-            .filter(|&i| solutions[i].status.is_success())
-            .collect();
-        let mut heading_to: Option<usize> = None;
-        let user_cancel = control.cancel.clone();
-        let mut progress = control.progress.as_deref_mut();
-        let sol = motus_nlp::sqp::solve(&watched, &start, &settings, &mut |it: &Iteration| {
-            if let Some(cb) = progress.as_deref_mut() {
-                cb(it);
-            }
-            if user_cancel
-                .as_ref()
-                .is_some_and(|c| c.load(Ordering::Relaxed))
-            {
-                stop_flag.store(true, Ordering::Relaxed);
-                return;
-            }
-            // Abandon an extra start once it is nearly feasible and within the abandonment
-            // distance of an optimum found before: it would only find that optimum again.
-            if k > 0 && it.primal_infeasibility < ABANDON_INFEASIBILITY {
-                let q = *watched.last_q.borrow();
-                if let Some(&i) = known
-                    .iter()
-                    .find(|&&i| near(&q, &solutions[i].x[..21], ABANDON_DEG, ABANDON_M))
-                {
-                    heading_to = Some(i);
-                    stop_flag.store(true, Ordering::Relaxed);
-                }
-            }
-        });
-        let cancelled = user_cancel
-            .as_ref()
-            .is_some_and(|c| c.load(Ordering::Relaxed));
-        if let (Some(i), false) = (heading_to, cancelled) {
-            abandoned.push(i);
-            continue;
-        }
-        let stop = matches!(sol.status, Status::Cancelled | Status::TimeLimit);
-        solutions.push(sol);
-        if stop || cancelled {
-            break;
-        }
+    let runs = crate::multistart::run_starts(&ad, starts, options, control, clock);
+    let (solutions, abandoned) = (runs.solutions, runs.abandoned);
+    if solutions.is_empty() {
+        // Every start was cancelled or out of time before it began.
+        return Ok(unsolved_result(
+            ad.elements(),
+            "cancelled",
+            "the solve was cancelled or ran out of time before any start ran".into(),
+        ));
     }
     let problem = ad.elements();
     let total_seconds = clock.elapsed().as_secs_f64();
@@ -501,7 +430,7 @@ pub fn solve(
 
 /// Whether two coordinate vectors (21, rad and m) agree within `deg` degrees on every rotation
 /// and `m` metres on every translation.
-fn near(a: &[f64], b: &[f64], deg: f64, m: f64) -> bool {
+pub(crate) fn near(a: &[f64], b: &[f64], deg: f64, m: f64) -> bool {
     a.iter().zip(b).enumerate().all(|(k, (x, y))| {
         if is_translation(k) {
             (x - y).abs() < m
