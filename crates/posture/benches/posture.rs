@@ -191,7 +191,9 @@ fn main() {
             ..SolveOptions::default()
         };
         let t = Instant::now();
-        let r = solve(&with_afo(k as f64), &options, &mut Control::default()).expect("valid");
+        // Up to 15 deg and back down (the AFO angle range is limited), 1 deg per point.
+        let angle = if k % 30 <= 15 { k % 30 } else { 30 - k % 30 };
+        let r = solve(&with_afo(angle as f64), &options, &mut Control::default()).expect("valid");
         warm.push(t.elapsed().as_secs_f64());
         warm_iterations.push(r.solver.iterations as f64);
         previous = r;
@@ -202,20 +204,28 @@ fn main() {
         median(warm_iterations)
     );
 
-    let t = Instant::now();
-    let r = solve(
-        &adult,
-        &SolveOptions {
-            starts: 16,
-            ..SolveOptions::default()
-        },
-        &mut Control::default(),
-    )
-    .expect("valid");
+    let mut multi = Vec::new();
+    let mut r = None;
+    for _ in 0..repeats {
+        let t = Instant::now();
+        let out = solve(
+            &adult,
+            &SolveOptions {
+                starts: 16,
+                ..SolveOptions::default()
+            },
+            &mut Control::default(),
+        )
+        .expect("valid");
+        multi.push(t.elapsed().as_secs_f64());
+        r = Some(out);
+    }
+    let r = r.expect("at least one repetition");
     println!(
-        "multistart, 16 starts:        total  {:8.1} ms  ({} distinct optima, {} SQP iterations; target < 300 ms)",
-        1e3 * t.elapsed().as_secs_f64(),
+        "multistart, 16 starts:        median {:8.1} ms  ({} distinct optima, {} SQP iterations, {} threads; target < 300 ms)",
+        1e3 * median(multi),
         r.optima.len(),
-        r.solver.iterations
+        r.solver.iterations,
+        std::thread::available_parallelism().map_or(1, |n| n.get())
     );
 }
