@@ -117,9 +117,13 @@ impl Server {
                 l.push('\n');
             }
         });
+        // A fresh connection per request: the server closes a keep-alive connection after
+        // answering a request whose body it did not read (401, 405), and a pooled connection
+        // reused before the close arrives fails with "Peer disconnected" (seen in CI).
         let agent: ureq::Agent = ureq::Agent::config_builder()
             .http_status_as_error(false)
             .timeout_global(Some(Duration::from_secs(30)))
+            .max_idle_connections(0)
             .build()
             .into();
         // Owned from here on: a failed start below still kills the process (Drop).
