@@ -471,15 +471,7 @@ fn organizations_are_isolated() {
     let a = &s.admin;
     let b = s.token("other-clinic", "admin");
     let pid = s.patient(a, "SECRET-1");
-    let aid = s
-        .post(
-            &format!("/api/v1/patients/{pid}/assessments"),
-            a,
-            &json!({"data": assessment()}),
-        )
-        .json()["id"]
-        .as_i64()
-        .unwrap();
+    let aid = s.stored_assessment(a, pid);
     let job = s
         .post(
             "/api/v1/jobs",
@@ -810,15 +802,7 @@ fn job_input_from_assessment_with_overrides_and_validation() {
     let s = Server::start();
     let t = &s.admin;
     let pid = s.patient(t, "J-1");
-    let aid = s
-        .post(
-            &format!("/api/v1/patients/{pid}/assessments"),
-            t,
-            &json!({"data": assessment()}),
-        )
-        .json()["id"]
-        .as_i64()
-        .unwrap();
+    let aid = s.stored_assessment(t, pid);
     // The stored assessment is loaded and the overrides merged on top (RFC 7396): here they
     // replace the body by a diagnostic input, which proves both the load and the merge.
     let j = submit(
@@ -1087,15 +1071,7 @@ fn posture_job_from_assessment_with_orthosis_override() {
             .any(|m| m["kind"] == "posture" && m["artifacts"][0] == "posture.mot")
     );
     let pid = s.patient(t, "POST-1");
-    let aid = s
-        .post(
-            &format!("/api/v1/patients/{pid}/assessments"),
-            t,
-            &json!({"data": assessment()}),
-        )
-        .json()["id"]
-        .as_i64()
-        .unwrap();
+    let aid = s.stored_assessment(t, pid);
     let afo = json!({"orthoses": {"right": {"type": "rigid_afo", "angle_deg": 5}}});
     let j = submit(
         &s,

@@ -129,11 +129,17 @@ fn touch(id: i64) -> Touch {
     }
 }
 
-fn conflict_external_id() -> Error {
-    Error::Conflict {
-        code: "conflict",
-        field: Some("external_id".into()),
-        message: "a patient with this external_id already exists".into(),
+/// A store error of a patient insert or update: a unique violation is another patient with
+/// the same `external_id` (409 naming the field).
+fn external_id_conflict(e: sqlx::Error) -> Error {
+    if is_unique_violation(&e) {
+        Error::Conflict {
+            code: "conflict",
+            field: Some("external_id".into()),
+            message: "a patient with this external_id already exists".into(),
+        }
+    } else {
+        e.into()
     }
 }
 
@@ -181,13 +187,7 @@ pub async fn create_patient(
         .db
         .create_patient(who.org_id, &fields)
         .await
-        .map_err(|e| {
-            if is_unique_violation(&e) {
-                conflict_external_id()
-            } else {
-                e.into()
-            }
-        })?;
+        .map_err(external_id_conflict)?;
     ctx.db
         .audit(who.org_id, who.token_id, Action::Create, &[touch(p.id)])
         .await?;
@@ -235,13 +235,7 @@ pub async fn update_patient(
         .db
         .update_patient(who.org_id, id, &fields)
         .await
-        .map_err(|e| {
-            if is_unique_violation(&e) {
-                conflict_external_id()
-            } else {
-                e.into()
-            }
-        })?
+        .map_err(external_id_conflict)?
         .ok_or(Error::NotFound("patient"))?;
     ctx.db
         .audit(who.org_id, who.token_id, Action::Update, &[touch(id)])

@@ -333,16 +333,7 @@ pub async fn create_study(
     );
     // Start the seed now rather than at the driver's next scan.
     runner::advance(&ctx.db, &ctx.hub).await?;
-    let row = ctx
-        .db
-        .get_study(who.org_id, id)
-        .await?
-        .ok_or(Error::NotFound("study"))?;
-    if let Some(t) = study_touch(&row) {
-        ctx.db
-            .audit(who.org_id, who.token_id, Action::Create, &[t])
-            .await?;
-    }
+    let row = study_row(&ctx, &who, id, Action::Create).await?;
     let study = view(&ctx, &row, true).await?;
     let mut resp = (StatusCode::ACCEPTED, Json(&study)).into_response();
     resp.headers_mut().insert(
@@ -501,16 +492,16 @@ async fn view(ctx: &ApiContext, s: &StudyRow, with_rows: bool) -> Result<Study> 
     })
 }
 
-async fn study_row(ctx: &ApiContext, who: &Principal, id: i64) -> Result<StudyRow> {
+/// The study `id` of the caller's organization, with an audit entry for `action` on its
+/// patient (if it has one).
+async fn study_row(ctx: &ApiContext, who: &Principal, id: i64, action: Action) -> Result<StudyRow> {
     let s = ctx
         .db
         .get_study(who.org_id, id)
         .await?
         .ok_or(Error::NotFound("study"))?;
     if let Some(t) = study_touch(&s) {
-        ctx.db
-            .audit(who.org_id, who.token_id, Action::Read, &[t])
-            .await?;
+        ctx.db.audit(who.org_id, who.token_id, action, &[t]).await?;
     }
     Ok(s)
 }
@@ -573,7 +564,7 @@ pub async fn get_study(
         return Err(Error::NotFound("route"));
     };
     let (id, csv) = parse_study_ref(&raw)?;
-    let s = study_row(&ctx, &who, id).await?;
+    let s = study_row(&ctx, &who, id, Action::Read).await?;
     if !csv {
         return Ok(Json(view(&ctx, &s, true).await?).into_response());
     }
@@ -634,7 +625,7 @@ pub async fn study_plot(
     who: Principal,
     PathId(id): PathId,
 ) -> Result<Response> {
-    let s = study_row(&ctx, &who, id).await?;
+    let s = study_row(&ctx, &who, id, Action::Read).await?;
     let l = load(&ctx, &s, true).await?;
     let rows = table_rows(&l, s.cancelled);
     let name = serde_json::from_str::<Value>(&s.request)
@@ -669,16 +660,7 @@ pub async fn cancel_study(
             _ => {}
         }
     }
-    let s = ctx
-        .db
-        .get_study(who.org_id, id)
-        .await?
-        .ok_or(Error::NotFound("study"))?;
-    if let Some(t) = study_touch(&s) {
-        ctx.db
-            .audit(who.org_id, who.token_id, Action::Update, &[t])
-            .await?;
-    }
+    let s = study_row(&ctx, &who, id, Action::Update).await?;
     tracing::info!(study_id = id, token_id = who.token_id, "study cancelled");
     Ok(Json(view(&ctx, &s, true).await?))
 }

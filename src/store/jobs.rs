@@ -264,14 +264,9 @@ impl Db {
 
     /// A job with its result and timeline.
     pub async fn get_job(&self, org_id: i64, id: i64) -> Result<Option<Job>> {
-        let row: Option<Row> = sqlx::query_as(sqlx::AssertSqlSafe(format!(
-            "SELECT {JOB_COLS} FROM jobs WHERE org_id = ? AND id = ?"
-        )))
-        .bind(org_id)
-        .bind(id)
-        .fetch_optional(&self.pool)
-        .await?;
-        let Some(row) = row else { return Ok(None) };
+        let Some(row) = self.job_row(org_id, id).await? else {
+            return Ok(None);
+        };
         let mut job = row.into_job(true)?;
         job.history = Some(
             sqlx::query_as(
@@ -286,14 +281,18 @@ impl Db {
 
     /// A job without result and timeline (cheap; used by the SSE stream).
     pub async fn get_job_summary(&self, org_id: i64, id: i64) -> Result<Option<Job>> {
-        let row: Option<Row> = sqlx::query_as(sqlx::AssertSqlSafe(format!(
+        let row = self.job_row(org_id, id).await?;
+        row.map(|r| r.into_job(false)).transpose()
+    }
+
+    async fn job_row(&self, org_id: i64, id: i64) -> Result<Option<Row>> {
+        Ok(sqlx::query_as(sqlx::AssertSqlSafe(format!(
             "SELECT {JOB_COLS} FROM jobs WHERE org_id = ? AND id = ?"
         )))
         .bind(org_id)
         .bind(id)
         .fetch_optional(&self.pool)
-        .await?;
-        row.map(|r| r.into_job(false)).transpose()
+        .await?)
     }
 
     pub async fn list_jobs(

@@ -268,6 +268,17 @@ impl Server {
         assert_eq!(r.status, 201, "{}", r.text);
         r.json()["id"].as_i64().unwrap()
     }
+
+    /// Stores [`assessment()`] for patient `pid` and returns the assessment's id.
+    pub fn stored_assessment(&self, token: &str, pid: i64) -> i64 {
+        let r = self.post(
+            &format!("/api/v1/patients/{pid}/assessments"),
+            token,
+            &serde_json::json!({"data": assessment()}),
+        );
+        assert_eq!(r.status, 201, "{}", r.text);
+        r.json()["id"].as_i64().unwrap()
+    }
 }
 
 impl Drop for Server {

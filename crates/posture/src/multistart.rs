@@ -17,7 +17,7 @@ use crate::watch::Watched;
 use motus_nlp::ad::AutoDiff;
 use motus_nlp::{Iteration, Settings, Solution, Start, Status};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, mpsc};
+use std::sync::{Arc, Mutex, OnceLock, mpsc};
 use std::time::Instant;
 
 /// What the starts produced.
@@ -80,9 +80,11 @@ pub(crate) fn run_starts(
         run_one(&shared, Role::First, first, &mut report);
     }
     let extra = &starts[1.min(requested)..requested];
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(extra.len());
+    let workers = if extra.len() > 1 {
+        cores().min(extra.len())
+    } else {
+        1
+    };
     if workers > 1 {
         run_parallel(&shared, extra, workers, &mut report);
     } else {
@@ -202,6 +204,13 @@ fn run_one(shared: &Shared<'_>, role: Role, start: &Start, report: &mut dyn FnMu
         shared.halt.store(true, Ordering::Relaxed);
     }
     runs.solutions.push(sol);
+}
+
+/// The number of cores this process may use, read once (on Linux `available_parallelism`
+/// reads the cgroup quota files on every call).
+fn cores() -> usize {
+    static CORES: OnceLock<usize> = OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
 fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {

@@ -35,6 +35,19 @@ pub struct ActiveSet {
     pub bounds: Vec<(usize, Side)>,
 }
 
+impl ActiveSet {
+    /// The working-set change an [`Eqp::Change`] asks for: removes `drop`, adds `add`, and
+    /// keeps both lists sorted by index.
+    pub fn change(&mut self, drop: &ActiveSet, add: ActiveSet) {
+        self.rows.retain(|e| !drop.rows.contains(e));
+        self.bounds.retain(|e| !drop.bounds.contains(e));
+        self.rows.extend(add.rows);
+        self.bounds.extend(add.bounds);
+        self.rows.sort_unstable_by_key(|e| e.0);
+        self.bounds.sort_unstable_by_key(|e| e.0);
+    }
+}
+
 /// The active set of a QP solution `d` with multipliers `lambda`, `z` at `point`: equalities,
 /// plus inequalities and bounds that are attained by the linearization and carry a multiplier.
 pub fn active_set<P: Problem + ?Sized>(
@@ -356,14 +369,7 @@ pub fn active_set_eqp<P: Problem + ?Sized>(
         ) {
             Eqp::Step(step) => return Some((step, w)),
             Eqp::Failed => return None,
-            Eqp::Change { drop, add } => {
-                w.rows.retain(|e| !drop.rows.contains(e));
-                w.bounds.retain(|e| !drop.bounds.contains(e));
-                w.rows.extend(add.rows);
-                w.bounds.extend(add.bounds);
-                w.rows.sort_unstable_by_key(|e| e.0);
-                w.bounds.sort_unstable_by_key(|e| e.0);
-            }
+            Eqp::Change { drop, add } => w.change(&drop, add),
         }
     }
     None

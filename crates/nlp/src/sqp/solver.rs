@@ -561,14 +561,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                         break;
                     }
                 }
-                Eqp::Change { drop, add } => {
-                    w.rows.retain(|e| !drop.rows.contains(e));
-                    w.bounds.retain(|e| !drop.bounds.contains(e));
-                    w.rows.extend(add.rows);
-                    w.bounds.extend(add.bounds);
-                    w.rows.sort_unstable_by_key(|e| e.0);
-                    w.bounds.sort_unstable_by_key(|e| e.0);
-                }
+                Eqp::Change { drop, add } => w.change(&drop, add),
             }
         }
         if self.verbose {
@@ -579,14 +572,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
 
     fn eqp_output(&mut self, step: NewtonStep) -> QpOutput {
         self.nu = update_penalty(self.nu, inf_norm(&step.lambda));
-        QpOutput {
-            status: QpStatus::Solved,
-            d: step.d,
-            lambda: step.lambda,
-            z: step.z,
-            t: vec![],
-            iterations: 0,
-        }
+        newton_qp_output(step)
     }
 
     /// Re-solves the current step's EQP with constraint values `g` (second-order correction).
@@ -617,14 +603,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             &mut self.eqp_cache,
             true,
         ) {
-            Eqp::Step(step) => Some(QpOutput {
-                status: QpStatus::Solved,
-                d: step.d,
-                lambda: step.lambda,
-                z: step.z,
-                t: vec![],
-                iterations: 0,
-            }),
+            Eqp::Step(step) => Some(newton_qp_output(step)),
             _ => None,
         }
     }
@@ -1029,5 +1008,18 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 hessian: sp.hessian_seconds.get(),
             },
         }
+    }
+}
+
+/// A Newton (EQP) step in the form of a QP solution (it solves the inequality QP with the same
+/// Hessian: no elastic variables, no QP iterations).
+fn newton_qp_output(step: NewtonStep) -> QpOutput {
+    QpOutput {
+        status: QpStatus::Solved,
+        d: step.d,
+        lambda: step.lambda,
+        z: step.z,
+        t: vec![],
+        iterations: 0,
     }
 }
