@@ -104,10 +104,7 @@ pub struct Session {
 #[utoipa::path(get, path = "/api/v1/session", tag = "meta", security(("bearer" = [])),
     responses((status = 200, body = Session), (status = 401, body = ErrorBody)))]
 pub async fn session(State(ctx): State<ApiContext>, who: Principal) -> Result<Json<Session>> {
-    let organization: String = sqlx::query_scalar("SELECT name FROM organizations WHERE id = $1")
-        .bind(who.org_id)
-        .fetch_one(&ctx.db.pool)
-        .await?;
+    let organization = ctx.db.org_name(who.org_id).await?;
     Ok(Json(Session {
         token_id: who.token_id,
         organization_id: who.org_id,

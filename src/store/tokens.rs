@@ -135,6 +135,16 @@ impl Db {
         )
     }
 
+    /// The name of organization `id`.
+    pub async fn org_name(&self, id: i64) -> Result<String> {
+        Ok(
+            sqlx::query_scalar("SELECT name FROM organizations WHERE id = $1")
+                .bind(id)
+                .fetch_one(&self.pool)
+                .await?,
+        )
+    }
+
     /// Creates a token for organization `org` (created if needed), valid for `expires_in_days`
     /// days if given, and returns its id and the token in clear text: this is the only time it
     /// exists outside the caller's hands.
