@@ -35,8 +35,8 @@ struct Options {
     /// (default 0.01).
     #[serde(default)]
     bos_margin_m: Option<f64>,
-    /// Weight of the shear cost of free foot placement, 0 to 100 (default: the posture model's
-    /// `DEFAULT_SHEAR_WEIGHT`).
+    /// Weight of the friction-use (shear and free moment) cost at the floor, measured and free
+    /// foot placement alike, 0 to 100 (default: the posture model's `DEFAULT_SHEAR_WEIGHT`).
     #[serde(default)]
     shear_weight: Option<f64>,
     /// Required ankle stiffness over m g h, 0 (off) to 2 (default `DEFAULT_STABILITY_RATIO`,

@@ -53,7 +53,8 @@ pub struct SolveOptions {
     pub discomfort_weight: f64,
     /// Margin (m) by which the centre of mass must lie inside the base of support, 0 to 0.02.
     pub bos_margin_m: f64,
-    /// Weight of the shear cost `w sum (F_t/F_n)^2` of free foot placement, 0 to 100 (default
+    /// Weight of the friction-use cost `w sum [(F_t/F_n)^2 + (T/(F_n l))^2]` at the level floor
+    /// (measured and free foot placement alike), 0 to 100 (default
     /// [`crate::problem::DEFAULT_SHEAR_WEIGHT`]).
     pub shear_weight: f64,
     /// Required ankle stiffness over `m g h`, 0 (off) to 2 (default

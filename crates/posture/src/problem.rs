@@ -26,8 +26,9 @@
 //! * ROM bounds on the coordinates (variable bounds).
 //!
 //! Cost: `sum a^2` over all activations + `w_d sum (M_passive / M_limit)^2` (optional discomfort
-//! term of sect. 2.5.1) + with free feet the shear cost on each foot's net shear and free
-//! moment ([`torsion_arm`]) + tiny regularizations (1e-4 of squared contact forces in body weights,
+//! term of sect. 2.5.1) + the friction-use cost on each foot's net shear and free moment at the
+//! level floor ([`torsion_arm`], [`DEFAULT_SHEAR_WEIGHT`]; with measured and with free foot
+//! placement alike) + tiny regularizations (1e-4 of squared contact forces in body weights,
 //! 1e-6 of squared base-of-support weights) that make the otherwise indeterminate distribution of
 //! forces among the 4 points of a foot unique.
 //!
@@ -56,7 +57,8 @@ pub struct Settings {
     /// Required COM margin inside the base of support, m.
     pub bos_margin: f64,
     /// Weight `w` of the shear cost `w sum_feet [(F_t / F_n)^2 + (T / (F_n l))^2]` (net shear
-    /// `F_t`, free moment `T`, torsional arm `l` = [`torsion_arm`]; free foot placement only).
+    /// `F_t`, free moment `T`, torsional arm `l` = [`torsion_arm`]; at the level floor, with
+    /// measured and free foot placement alike).
     pub shear_weight: f64,
     /// Required ankle stiffness over `m g h` (0 = no stability criterion).
     pub stability_ratio: f64,
@@ -77,10 +79,24 @@ impl Default for Settings {
     }
 }
 
-/// Default weight of the shear cost. Without it the direction of each foot's reaction costs
-/// nothing and the stance width is nearly undetermined (59 cm with the thesis's cost alone); a
-/// person standing at ease does not push the feet apart. With 1.0 a shear of 3 % of the normal
-/// force costs as much as 3 % activation of one group.
+/// Default weight of the shear (friction-use) cost. Without it the direction of each foot's
+/// reaction costs nothing and the stance width is nearly undetermined (59 cm with the thesis's
+/// cost alone); a person standing at ease does not push the feet apart. With 1.0 a shear of 3 %
+/// of the normal force costs as much as 3 % activation of one group.
+///
+/// The cost is about using the floor's friction, not about where the feet stand, so it applies
+/// whether the clinic measured the stance or the model chose it. Before issue 11 it was left out
+/// under a measured (or the preferred, McIlroy and Maki 1997) stance, and the floor's free moment
+/// and shear were free there: the default adult's symmetric stance was then a saddle point (one
+/// negative reduced-Hessian eigenvalue, -0.0135, along a pelvis rotation with the legs turning
+/// opposite ways; 152 SQP iterations), and the minima beside it twisted the pelvis 12.7 deg over
+/// the fixed feet, held by 3.7 % of body weight of shear per foot (quiet-standing norm below 3 %)
+/// against the passive hip rotation stiffness of van Arkel et al. 2015, which alone is too weak
+/// to hold the legs when the floor's torque costs nothing. Measured on the default adult
+/// (`tests/second_order.rs`, `friction_use_weight_scan`): the symmetric stance is a minimum for
+/// `w` of 0.3 and above (smallest reduced-Hessian eigenvalue +2.6e-5, 7 iterations), still a
+/// saddle at 0.1 (-8.5e-4) and below; the default 1 moves the posture little against `w = 0`
+/// (hip flexion 6.29 -> 6.46 deg, cost +0.23 %).
 pub const DEFAULT_SHEAR_WEIGHT: f64 = 1.0;
 
 /// Default of the ankle-stiffness criterion: off (0). The criterion "the ankles' stiffness at
@@ -248,7 +264,9 @@ impl PostureProblem {
             }
         }
         for s in 0..2 {
-            if model.stance.is_none() && settings.shear_weight > 0.0 {
+            // The friction-use cost is a cost on the contact forces, whoever placed the feet
+            // (see [`DEFAULT_SHEAR_WEIGHT`]).
+            if settings.shear_weight > 0.0 {
                 els.push(El::Shear(s));
             }
             els.push(El::Stability(s));
@@ -916,13 +934,19 @@ impl Elements for PostureProblem {
                 x[0] * x[0] * BOS_REGULARIZATION
             }
             El::Shear(s) => {
-                // x: the foot's contact force (sole frame: x, normal y, z) and moment about the
-                // sole origin. Free moment about the normal through the centre of pressure
-                // (p_x = M_z/F_y, p_z = -M_x/F_y): T = M_y + (M_x F_x + M_z F_z)/F_y.
-                let n = x[1] * x[1] + SHEAR_NORMAL_FLOOR * SHEAR_NORMAL_FLOOR;
-                let torsion = x[4] * x[1] * x[1] + (x[3] * x[0] + x[5] * x[2]) * x[1];
+                // x: the foot's contact force (sole frame) and moment about the sole origin.
+                // Friction is used at the floor, which is level: the wrench is turned out of
+                // the sole's pitch (heel lift) into the level frame (x forward, y up; the
+                // heading does not change horizontal magnitudes or the vertical moment).
+                // Free moment about the vertical through the centre of pressure:
+                // T = M_y + (M_x F_x + M_z F_z)/F_y (independent of the height of the plane).
+                let level = M3::axis_angle([0.0, 0.0, 1.0], D::from(-m.legs[s].tilt));
+                let f = level.mul_v(&V3::new(x[0], x[1], x[2]));
+                let mm = level.mul_v(&V3::new(x[3], x[4], x[5]));
+                let n = f.y * f.y + SHEAR_NORMAL_FLOOR * SHEAR_NORMAL_FLOOR;
+                let torsion = mm.y * f.y * f.y + (mm.x * f.x + mm.z * f.z) * f.y;
                 let arm = self.torsion_arm[s];
-                ((x[0] * x[0] + x[2] * x[2]) / n + torsion * torsion / (n * n * n * arm * arm))
+                ((f.x * f.x + f.z * f.z) / n + torsion * torsion / (n * n * n * arm * arm))
                     * self.settings.shear_weight
             }
             El::Stability(s) => {
