@@ -1075,6 +1075,47 @@ mod tests {
         LegInSole { centre, axis, com }
     }
 
+    /// The friction-use cost is measured at the level floor, not along the pitched sole of a
+    /// heel lift (a wedge in the shoe): a purely vertical floor reaction under two 40 mm heel
+    /// lifts costs nothing, and a horizontal shear of 3 % of the normal force costs 3 % squared
+    /// per foot. (Along the sole the vertical reaction would cost tan^2 of the pitch, about
+    /// 0.07 per foot.)
+    #[test]
+    fn friction_use_is_measured_at_the_level_floor_under_a_heel_lift() {
+        use motus_nlp::Problem;
+        use motus_nlp::ad::AutoDiff;
+        let mut a = Assessment::typical_adult(75.0, 1.78);
+        a.heel_lift_mm.right = 40.0;
+        a.heel_lift_mm.left = 40.0;
+        let p = PostureProblem::new(Model::new(&a), &Settings::default());
+        assert!(p.model.legs.iter().all(|l| l.tilt > 0.1));
+        // Sole to world at zero heading, as the total-force rows use it.
+        let r: [M3<f64>; 2] = [0, 1].map(|s| sole_rotation(&p.model.legs[s], 0.0));
+        let ad = AutoDiff::new(p);
+        // Only the contact wrenches are set (activations, point forces and base-of-support
+        // weights zero), so the objective is the friction-use cost alone.
+        let cost_of = |shear: f64| {
+            let mut x = vec![0.0; var::N];
+            for s in 0..2 {
+                // World (level) force (0.5 shear, 0.5, 0) in body weights, in the sole frame.
+                let f = r[s].transpose().mul_c([0.5 * shear, 0.5, 0.0]);
+                x[var::W + 6 * s] = f.x;
+                x[var::W + 6 * s + 1] = f.y;
+                x[var::W + 6 * s + 2] = f.z;
+            }
+            ad.objective(&x)
+        };
+        let normal = 0.5f64;
+        let floor = SHEAR_NORMAL_FLOOR * SHEAR_NORMAL_FLOOR;
+        assert!(cost_of(0.0).abs() < 1e-12, "{}", cost_of(0.0));
+        let expected = 2.0 * (0.015f64).powi(2) / (normal * normal + floor);
+        assert!(
+            (cost_of(0.03) - expected).abs() < 1e-9,
+            "{} vs {expected}",
+            cost_of(0.03)
+        );
+    }
+
     #[test]
     fn leg_from_the_sole_up_matches_forward_kinematics_and_inverse() {
         let m = Model::new(&Assessment::typical_adult(70.0, 1.7));
