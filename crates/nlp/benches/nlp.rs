@@ -98,7 +98,7 @@ fn main() {
         let s = &r.solution;
         if json {
             println!(
-                "{{\"problem\":\"{}\",\"variables\":{},\"status\":\"{}\",\"iterations\":{},\"objective\":{},\"kkt\":{},\"seconds\":{},\"cpu_seconds\":{},\"qp_solves\":{},\"newton_steps\":{},\"eqp_steps\":{}}}",
+                "{{\"problem\":\"{}\",\"variables\":{},\"status\":\"{}\",\"iterations\":{},\"objective\":{},\"kkt\":{},\"seconds\":{},\"cpu_seconds\":{},\"qp_solves\":{},\"newton_steps\":{},\"eqp_steps\":{},\"second_order\":\"{}\",\"curvature_steps\":{}}}",
                 r.problem,
                 r.variables,
                 s.status.as_str(),
@@ -109,7 +109,13 @@ fn main() {
                 json_number(r.cpu_seconds),
                 s.qp_solves,
                 s.newton_steps,
-                s.eqp_steps
+                s.eqp_steps,
+                match s.second_order.positive_semidefinite {
+                    Some(true) => "psd",
+                    Some(false) => "saddle",
+                    None => "unchecked",
+                },
+                s.second_order.negative_curvature_steps
             );
         } else {
             let err = r.reference.map_or(String::from("-"), |f| {

@@ -33,5 +33,7 @@ pub mod sqp;
 
 pub use problem::Problem;
 pub use settings::{HessianMode, Settings, Start};
-pub use solution::{Iteration, KktResiduals, Solution, Status, Timing, Violation, ViolationKind};
+pub use solution::{
+    Iteration, KktResiduals, SecondOrder, Solution, Status, Timing, Violation, ViolationKind,
+};
 pub mod problems;

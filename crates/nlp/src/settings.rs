@@ -32,6 +32,11 @@ pub struct Settings {
     /// Replace the QP by an equality-constrained Newton step (one sparse LDL' solve with the
     /// exact Hessian) once two consecutive QPs agree on the active set.
     pub newton_steps: bool,
+    /// At a KKT point whose reduced Hessian has a negative eigenvalue (a saddle point, see
+    /// `sqp::second_order`), step along the direction of negative curvature and continue
+    /// (at most 5 times). Off: the check still runs and is reported in
+    /// `Solution::second_order`, but the solve ends at the saddle point.
+    pub negative_curvature_steps: bool,
 }
 
 impl Default for Settings {
@@ -46,6 +51,7 @@ impl Default for Settings {
             cancel: None,
             verbose: false,
             newton_steps: true,
+            negative_curvature_steps: true,
         }
     }
 }

@@ -94,6 +94,23 @@ pub struct Timing {
     pub hessian: f64,
 }
 
+/// The second-order check at the final point (see `sqp::second_order`): whether the Lagrangian
+/// Hessian is positive semidefinite on the null space of the strongly active constraints.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SecondOrder {
+    /// `Some(true)`: a local minimum to second order (within the tolerance
+    /// `sqp::second_order::CURVATURE_TOLERANCE`); `Some(false)`: a saddle point, **not** a
+    /// minimum, even if `status` is `Optimal`; `None`: not checked (the solve did not end at a
+    /// KKT point, damped BFGS mode, or the factorization failed).
+    pub positive_semidefinite: Option<bool>,
+    /// Smallest eigenvalue of the reduced Hessian of the (unscaled) Lagrangian, when it was
+    /// formed (only at a point that fails the inertia test, with at most
+    /// `sqp::second_order::DENSE_LIMIT` free variables).
+    pub min_curvature: Option<f64>,
+    /// Steps taken along directions of negative curvature out of saddle points.
+    pub negative_curvature_steps: usize,
+}
+
 /// The result of a solve.
 #[derive(Debug, Clone)]
 pub struct Solution {
@@ -111,7 +128,7 @@ pub struct Solution {
     pub log: Vec<Iteration>,
     /// The most violated constraints and bounds at `x`, largest first (empty when feasible).
     pub worst_violations: Vec<Violation>,
-    /// Why the solve ended, in words (empty for `Optimal`).
+    /// Why the solve ended, in words (empty for `Optimal`, except at a saddle point).
     pub message: String,
     /// Number of QP subproblems solved by Clarabel.
     pub qp_solves: usize,
@@ -121,4 +138,5 @@ pub struct Solution {
     /// (one sparse factorization each) instead of by Clarabel.
     pub eqp_steps: usize,
     pub timing: Timing,
+    pub second_order: SecondOrder,
 }

@@ -2,7 +2,8 @@
 //!
 //! Modules follow the structure of Clarabel.rs: problem data and scaling ([`data`]), QP
 //! construction and solution ([`qp`]), the QP Hessian ([`hessian`]), globalization
-//! ([`merit`]), KKT residuals ([`residuals`]) and the loop that reads like the algorithm
+//! ([`merit`]), KKT residuals ([`residuals`]), the second-order check at the end
+//! ([`second_order`]) and the loop that reads like the algorithm
 //! ([`solver`]).
 
 pub mod data;
@@ -11,6 +12,7 @@ pub mod merit;
 pub mod newton;
 pub mod qp;
 pub mod residuals;
+pub mod second_order;
 pub mod solver;
 
 pub use solver::{InputError, solve, validate};

@@ -30,9 +30,10 @@ use super::newton::{
 };
 use super::qp::{QpBuilder, QpInput, QpOutput, QpStatus};
 use super::residuals::{kkt, worst_violations};
+use super::second_order;
 use crate::problem::Problem;
 use crate::settings::{HessianMode, Settings, Start};
-use crate::solution::{Iteration, KktResiduals, Solution, Status, Timing};
+use crate::solution::{Iteration, KktResiduals, SecondOrder, Solution, Status, Timing};
 
 /// Invalid input to [`solve`]: names the field and the limit it breaks.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -203,6 +204,11 @@ const LARGE_PROBLEM: usize = 1000;
 /// Largest proximal term of the retries of a failed elastic QP (see `solve_elastic_qp`).
 const MAX_ELASTIC_PROX: f64 = 1e-2;
 
+/// Most steps along directions of negative curvature in one solve (see
+/// [`Sqp::escape_saddle`]): each ends at a lower merit value, so a bound only stops a solve
+/// that keeps finding saddle points.
+const MAX_CURVATURE_STEPS: usize = 5;
+
 /// Proximal term on the diagonal of every QP Hessian: keeps the QP strictly convex.
 const PROX: f64 = 1e-8;
 
@@ -257,6 +263,7 @@ pub fn solve<P: Problem + ?Sized>(
             newton_steps: 0,
             eqp_steps: 0,
             timing: Timing::default(),
+            second_order: SecondOrder::default(),
         };
     }
     let mut sp = ScaledProblem::new(problem);
@@ -319,6 +326,7 @@ struct Sqp<'s, 'p, P: Problem + ?Sized> {
     newton_steps: usize,
     eqp_steps: usize,
     factorizations: usize,
+    second_order: SecondOrder,
     verbose: bool,
 }
 
@@ -378,6 +386,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             newton_steps: 0,
             eqp_steps: 0,
             factorizations,
+            second_order: SecondOrder::default(),
             verbose: settings.verbose,
         }
     }
@@ -400,6 +409,9 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             self.residuals = kkt(sp, &self.point, &self.lambda, &self.z);
             self.report(clock, settings, on_iteration);
             if self.residuals.max() <= settings.tolerance {
+                if self.escape_saddle(settings) {
+                    continue;
+                }
                 return (Status::Optimal, String::new());
             }
             if let Some(c) = &settings.cancel
@@ -508,6 +520,56 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 }
             }
         }
+    }
+
+    /// The second-order check at a KKT point (see [`second_order`]); at a saddle point, a step
+    /// along the direction of negative curvature (at most [`MAX_CURVATURE_STEPS`] per solve).
+    /// Returns whether the step was taken (the iteration then continues from the new point).
+    fn escape_saddle(&mut self, settings: &Settings) -> bool {
+        let sp = self.sp;
+        if settings.hessian != HessianMode::Exact {
+            return false;
+        }
+        sp.hessian(&self.point.x, &self.lambda, false, &mut self.exact_hessian);
+        let check = second_order::check(
+            sp,
+            &self.point,
+            &self.lambda,
+            &self.z,
+            &self.exact_hessian,
+            &mut self.factorizations,
+        );
+        self.second_order.positive_semidefinite = check.positive_semidefinite;
+        self.second_order.min_curvature = check.min_curvature.map(|c| c / sp.objective_scale);
+        if self.verbose {
+            eprintln!(
+                "     second order: psd {:?}, min curvature {:?}",
+                check.positive_semidefinite, self.second_order.min_curvature
+            );
+        }
+        if check.positive_semidefinite != Some(false)
+            || !settings.negative_curvature_steps
+            || self.second_order.negative_curvature_steps >= MAX_CURVATURE_STEPS
+        {
+            return false;
+        }
+        let Some(trial) = second_order::escape(sp, &self.point, &check, self.nu) else {
+            return false;
+        };
+        let mut trial = trial;
+        sp.eval_derivatives(&mut trial);
+        self.point = trial;
+        self.second_order.negative_curvature_steps += 1;
+        // Known again only when the next KKT point is checked.
+        self.second_order.positive_semidefinite = None;
+        self.second_order.min_curvature = None;
+        // The point has left the saddle's working set: the next subproblem starts afresh.
+        self.active = None;
+        self.active_stable = false;
+        self.force_qp = false;
+        self.last_step = 1.0;
+        self.iteration += 1;
+        true
     }
 
     /// A step from equality-constrained QPs (see [`super::newton`]) on a working set, if one
@@ -1101,6 +1163,20 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             status = Status::Acceptable;
         }
         let x = self.point.x.clone();
+        if self.second_order.positive_semidefinite == Some(false) {
+            let curvature = match self.second_order.min_curvature {
+                Some(c) => format!("smallest eigenvalue {c:.3e}"),
+                None => "inertia test".to_string(),
+            };
+            let saddle = format!(
+                "saddle point, not a minimum: the reduced Hessian has negative curvature ({curvature})"
+            );
+            message = if message.is_empty() {
+                saddle
+            } else {
+                format!("{message}; {saddle}")
+            };
+        }
         let worst_violations = if status.is_success() {
             vec![]
         } else {
@@ -1128,6 +1204,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 derivatives: sp.derivative_seconds.get(),
                 hessian: sp.hessian_seconds.get(),
             },
+            second_order: self.second_order,
         }
     }
 }
