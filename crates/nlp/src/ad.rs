@@ -229,6 +229,22 @@ impl<E: Elements> AutoDiff<E> {
             jac_ptr.push(jac_pos.len());
             hess_ptr.push(hess_pos.len());
         }
+        // Grown by pushes, these hold up to twice their length; they live as long as the
+        // problem (at 100k cart-pole variables 49 MB of the solve's peak before this).
+        for v in [
+            &mut var_ptr,
+            &mut vars,
+            &mut con_ptr,
+            &mut cons,
+            &mut jac_ptr,
+            &mut jac_pos,
+            &mut hess_ptr,
+            &mut hess_pos,
+        ] {
+            v.shrink_to_fit();
+        }
+        jac_structure.shrink_to_fit();
+        hess_structure.shrink_to_fit();
         let mut block_ptr = vec![0];
         for e in 0..ne {
             let k = var_ptr[e + 1] - var_ptr[e];

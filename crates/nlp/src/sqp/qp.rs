@@ -52,16 +52,26 @@ fn fixed(lo: f64, hi: f64) -> bool {
 }
 
 /// A CSC matrix whose structure is fixed and whose values are refilled from a source array.
+///
+/// Kept compact, because the patterns of the QP forms and of the EQP systems hold every
+/// Jacobian and Hessian entry once more (at 100k variables, 228 MB of the 733 MB peak with
+/// `(usize, usize, f64)` maps and a dense constant part): the map is `(source, position)` as
+/// `u32` with the sign (always +-1) in the top bit of the source, and the constants are a sparse
+/// list.
 pub(crate) struct Pattern {
     pub(crate) matrix: CscMatrix<f64>,
-    /// Constant part of the values (e.g. the `+-1` of bound rows).
-    base: Vec<f64>,
-    /// `(source index, position, sign)`: `nzval[position] += sign * source[index]`.
-    map: Vec<(usize, usize, f64)>,
+    /// Constant part of the values (e.g. the `+-1` of bound rows): `(position, value)`.
+    constants: Vec<(u32, f64)>,
+    /// `(source index | NEGATIVE, position)`: `nzval[position] += +-source[index]`.
+    map: Vec<(u32, u32)>,
 }
 
+/// Sign bit of a [`Pattern`] map entry.
+const NEGATIVE: u32 = 1 << 31;
+
 impl Pattern {
-    /// `entries`: `(row, col, source, sign)`; `source == CONSTANT` means the value `sign`.
+    /// `entries`: `(row, col, source, sign)`; `source == CONSTANT` means the value `sign`,
+    /// otherwise `sign` must be `+-1`.
     pub(crate) fn build(
         nrows: usize,
         ncols: usize,
@@ -69,36 +79,57 @@ impl Pattern {
     ) -> Self {
         entries.sort_by_key(|e| (e.1, e.0));
         let mut colptr = vec![0usize; ncols + 1];
-        let mut rowval = Vec::with_capacity(entries.len());
-        let mut base = Vec::with_capacity(entries.len());
+        let mut rowval = Vec::new();
+        let mut constants: Vec<(u32, f64)> = Vec::new();
         let mut map = Vec::with_capacity(entries.len());
         let mut last: Option<(usize, usize)> = None;
         for &(r, c, src, sign) in &entries {
             if last != Some((r, c)) {
                 rowval.push(r);
-                base.push(0.0);
                 colptr[c + 1] += 1;
                 last = Some((r, c));
             }
-            let pos = rowval.len() - 1;
+            let pos = u32::try_from(rowval.len() - 1).expect("pattern below 2^32 entries");
             if src == CONSTANT {
-                base[pos] += sign;
+                match constants.last_mut() {
+                    Some((p, v)) if *p == pos => *v += sign,
+                    _ => constants.push((pos, sign)),
+                }
             } else {
-                map.push((src, pos, sign));
+                assert!(src < NEGATIVE as usize && sign.abs() == 1.0);
+                let flag = if sign < 0.0 { NEGATIVE } else { 0 };
+                map.push((src as u32 | flag, pos));
             }
         }
+        drop(entries);
+        rowval.shrink_to_fit();
+        constants.shrink_to_fit();
+        map.shrink_to_fit();
         for c in 0..ncols {
             colptr[c + 1] += colptr[c];
         }
         let nz = rowval.len();
         let matrix = CscMatrix::new(nrows, ncols, colptr, rowval, vec![0.0; nz]);
-        Pattern { matrix, base, map }
+        Pattern {
+            matrix,
+            constants,
+            map,
+        }
     }
 
     pub(crate) fn fill(&mut self, source: &[f64]) {
-        self.matrix.nzval.copy_from_slice(&self.base);
-        for &(src, pos, sign) in &self.map {
-            self.matrix.nzval[pos] += sign * source[src];
+        let nz = &mut self.matrix.nzval;
+        nz.fill(0.0);
+        for &(pos, v) in &self.constants {
+            nz[pos as usize] += v;
+        }
+        for &(src, pos) in &self.map {
+            let v = source[(src & !NEGATIVE) as usize];
+            if src & NEGATIVE != 0 {
+                nz[pos as usize] -= v;
+            } else {
+                nz[pos as usize] += v;
+            }
         }
     }
 
@@ -161,7 +192,9 @@ pub struct QpOutput {
 pub struct QpBuilder {
     n: usize,
     m: usize,
-    normal: Form,
+    /// The forms are built on first use: a large problem's first QP is elastic, and the
+    /// normal form's patterns would only add to the memory peak of that solve.
+    normal: Option<Form>,
     elastic: Option<Form>,
     x_lower: Vec<f64>,
     x_upper: Vec<f64>,
@@ -187,17 +220,10 @@ impl QpBuilder {
         hess_rows: &[usize],
         hess_cols: &[usize],
     ) -> Self {
-        let mut b = QpBuilder {
+        QpBuilder {
             n: x_lower.len(),
             m: g_lower.len(),
-            normal: Form {
-                num_qp_vars: 0,
-                rows: vec![],
-                cones: vec![],
-                a: Pattern::build(0, 0, vec![]),
-                p: Pattern::build(0, 0, vec![]),
-                p_diag: vec![],
-            },
+            normal: None,
             elastic: None,
             x_lower: x_lower.to_vec(),
             x_upper: x_upper.to_vec(),
@@ -209,9 +235,7 @@ impl QpBuilder {
             hess_cols: hess_cols.to_vec(),
             solves: 0,
             interior_point_iterations: 0,
-        };
-        b.normal = b.build_form(false);
-        b
+        }
     }
 
     fn build_form(&self, elastic: bool) -> Form {
@@ -325,11 +349,14 @@ impl QpBuilder {
         if rho.is_some() && self.elastic.is_none() {
             self.elastic = Some(self.build_form(true));
         }
+        if rho.is_none() && self.normal.is_none() {
+            self.normal = Some(self.build_form(false));
+        }
         let (gl, gu, xl, xu) = (&self.g_lower, &self.g_upper, &self.x_lower, &self.x_upper);
         let form = if rho.is_some() {
             self.elastic.as_mut().unwrap()
         } else {
-            &mut self.normal
+            self.normal.as_mut().unwrap()
         };
         form.a.fill(input.jac);
         form.p.fill(input.hess);

@@ -455,6 +455,9 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             let step = match self.try_eqp(settings) {
                 Some(step) => step,
                 None => {
+                    // The QP decides the next working set: the EQP system and its factor
+                    // (67 MB at 100k variables) need not stay alive beside Clarabel's.
+                    self.eqp_cache = EqpCache::default();
                     if !self.hessian_current {
                         self.hessian.update(sp, &self.point.x, &self.lambda);
                     }
