@@ -34,21 +34,26 @@ pub struct Contact {
     pub rows: ContactRows,
 }
 
-/// The weak form's contact rows per element and contact (four, one per contact force value:
-/// the discontinuous linear force's left and right `x` and `y`).
+/// The weak form's contact rows, two per node and contact (the contact force is continuous
+/// piecewise linear: `x` and `y` at every node of the phase).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ContactRows {
-    /// The thesis's (eq. 2.17): the point's acceleration weighted with both force basis
-    /// functions is zero; the position is held only by the displacement condition (eq. 2.18)
+    /// The thesis's (eq. 2.17): the point's acceleration weighted with each force basis
+    /// function is zero; the position is held only by the displacement condition (eq. 2.18)
     /// at the phase ends. The weak form's coordinates and the acceleration variables are two
     /// discretizations of the same motion, so the point drifts between the ends by the
-    /// discretization error, and the end condition must be met by the controls: on the
-    /// two-link hop this made the first QPs inconsistent (issue 13).
+    /// discretization error, and the end condition must be met by the controls.
     Accelerations,
     /// The point's position is the same at both nodes of every element (so at every node of
-    /// the phase; eq. 2.18 holds by itself and must be off) and its acceleration is zero in the
-    /// element mean (eq. 2.17 with the element's constant function as the weight).
-    PositionAndMeanAcceleration,
+    /// the phase; eq. 2.18 holds by itself and must be off), and it is at rest in the phase's
+    /// end boundary velocity (`J(q_N) u_1 = 0`, eq. 2.9's velocity). With the nodes' weak-form
+    /// rows (eq. 2.8) these determine the force once: `2 (N + 1)` rows for its `2 (N + 1)`
+    /// node values (the rows are left free where fixed end velocities already decide them).
+    /// The accelerations of eq. 2.15 take no part in the contact. An earlier version also
+    /// asked for zero mean acceleration per element with discontinuous forces: that
+    /// determined the force twice (by eq. 2.8 holding the nodes and by eq. 2.15's first-order
+    /// accelerations; issue 13).
+    Positions,
 }
 
 /// A bound on a control's values inside a part of a phase (non-dimensional time, `[0, 1]`);
@@ -266,10 +271,9 @@ impl Problem {
                 &format!("< {segments}"),
             )?;
             check(
-                !(contact.displacement_condition
-                    && contact.rows == ContactRows::PositionAndMeanAcceleration),
+                !(contact.displacement_condition && contact.rows == ContactRows::Positions),
                 &format!("contacts[{c}].displacement_condition"),
-                "false with rows PositionAndMeanAcceleration (the position rows imply it)",
+                "false with rows Positions (the position rows imply it)",
             )?;
             if let Some(mu) = contact.friction_coefficient {
                 check(

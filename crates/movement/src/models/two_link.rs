@@ -214,7 +214,7 @@ impl TwoLink {
             friction_coefficient: None,
             impulse_at_initiation: true,
             displacement_condition: false,
-            rows: ContactRows::PositionAndMeanAcceleration,
+            rows: ContactRows::Positions,
         };
         let mut flight = Phase::uniform("flight", vec![], self.flight_s, self.elements);
         flight.control_bounds = Some(vec![(0.0, 0.0), knee]);

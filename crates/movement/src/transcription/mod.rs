@@ -3,7 +3,8 @@
 //! Two independent discretizations share the layout of phases, boundaries and goals:
 //!
 //! * [`Method::WeakForm`], the thesis's temporal finite elements (sect. 2.2.3, 2.5.2, Paper 4):
-//!   linear coordinates, discontinuous piecewise-linear accelerations and contact forces,
+//!   linear coordinates, discontinuous piecewise-linear accelerations, continuous
+//!   piecewise-linear contact forces,
 //!   linear (or discontinuous linear) controls, boundary momenta (eq. 2.9) and per phase a
 //!   free time scale (eq. 2.19); see [`weak`].
 //! * [`Method::Trapezoidal`], trapezoidal direct collocation of the strong form (Betts 2010,
@@ -13,9 +14,12 @@
 //! Every NLP element is small (one time element, one node, one junction), so Jacobian and
 //! Hessian are assembled element by element and stay sparse at any mesh size.
 
+mod sample;
 mod transfer;
 pub mod trapezoidal;
 pub mod weak;
+
+pub use sample::{Sample, SampledPhase};
 
 use crate::model::{Multibody, Scalar, jacobian_transpose_times, mat_vec};
 use crate::problem::{Goal, PathConstraint, Problem, Terminal};
@@ -84,7 +88,8 @@ pub(crate) struct PhaseLayout {
     /// Weak form: element `e`'s two accelerations at `acc + e 2n`; trapezoidal: node `k` at
     /// `acc + k n`.
     pub acc: usize,
-    /// Contact forces: weak `force + e 4 nk` (left then right); trapezoidal `force + k 2 nk`.
+    /// Contact forces at node `k`: `force + k 2 nk` (continuous piecewise linear in both
+    /// methods).
     pub force: usize,
     /// Trapezoidal velocities at `vel + k n` (weak form: unused).
     pub vel: usize,
@@ -173,7 +178,8 @@ pub(crate) struct RowBlocks {
     pub dynamics: usize,
     /// Weak: per element 2n; trapezoidal: defects per interval 2n.
     pub second: usize,
-    /// Contact accelerations: weak per element 4 nk; trapezoidal per node 2 nk.
+    /// Contact rows per node, 2 nk each (weak form: see [`crate::problem::ContactRows`];
+    /// trapezoidal: zero acceleration).
     pub contact: usize,
     /// Friction: weak per element 4 nf; trapezoidal per node 2 nf.
     pub friction: usize,
@@ -254,9 +260,9 @@ impl<'a, M: Multibody> Transcription<'a, M> {
                         ne * 2 * n,
                     );
                     force = layout.variables(
-                        format!("phase {name}, contact forces per element (left, right)"),
+                        format!("phase {name}, contact forces at nodes"),
                         vec![],
-                        ne * 4 * nk,
+                        (ne + 1) * 2 * nk,
                     );
                     u0 = layout.variables(
                         format!("phase {name}, boundary velocity at start"),
@@ -361,9 +367,9 @@ impl<'a, M: Multibody> Transcription<'a, M> {
                         ne * 2 * n,
                     );
                     rb.contact = layout.rows(
-                        format!("phase {name}, contact accelerations per element (eq. 2.17)"),
+                        format!("phase {name}, contact rows per node (eq. 2.17-2.18)"),
                         vec![],
-                        ne * 4 * nk,
+                        (ne + 1) * 2 * nk,
                     );
                     rb.friction = layout.rows(
                         format!("phase {name}, friction cone per element"),
@@ -715,10 +721,22 @@ impl<'a, M: Multibody> Transcription<'a, M> {
             let nk = ph.contacts.len();
             match self.method {
                 Method::WeakForm { .. } => {
-                    for e in 0..ne {
-                        for side in 0..2 {
-                            for c in 0..nk {
-                                xl[ph.force + e * 4 * nk + side * 2 * nk + 2 * c + 1] = 0.0;
+                    for k in 0..=ne {
+                        for c in 0..nk {
+                            xl[ph.force + k * 2 * nk + 2 * c + 1] = 0.0;
+                        }
+                    }
+                    // The end-velocity rows of position-held contacts are implied when the
+                    // movement ends with every velocity fixed: left free (a row of zeros
+                    // would only make the linearization rank deficient).
+                    if p + 1 == nphases && pr.terminal.qdot.iter().all(Option::is_some) {
+                        let rb = &self.row_blocks[p];
+                        for (c, &ci) in ph.contacts.iter().enumerate() {
+                            if pr.contacts[ci].rows == crate::problem::ContactRows::Positions {
+                                for d in 0..2 {
+                                    gl[rb.contact + ne * 2 * nk + 2 * c + d] = f64::NEG_INFINITY;
+                                    gu[rb.contact + ne * 2 * nk + 2 * c + d] = f64::INFINITY;
+                                }
                             }
                         }
                     }
@@ -829,9 +847,9 @@ impl<'a, M: Multibody> Transcription<'a, M> {
                 Method::WeakForm { .. } => {
                     x[ph.u0..ph.u0 + n].copy_from_slice(&v);
                     x[ph.u1..ph.u1 + n].copy_from_slice(&v);
-                    for e in 0..ne {
-                        for c in 0..2 * nk {
-                            x[ph.force + e * 4 * nk + 2 * c + 1] = fy;
+                    for k in 0..=ne {
+                        for c in 0..nk {
+                            x[ph.force + k * 2 * nk + 2 * c + 1] = fy;
                         }
                     }
                 }
@@ -870,7 +888,7 @@ impl<'a, M: Multibody> Transcription<'a, M> {
                                 x[ph.acc + e * 2 * n + side * n
                                     ..ph.acc + e * 2 * n + (side + 1) * n]
                                     .copy_from_slice(&a);
-                                let f0 = ph.force + e * 4 * nk + side * 2 * nk;
+                                let f0 = ph.force + (e + side) * 2 * nk;
                                 x[f0..f0 + 2 * nk].copy_from_slice(&f);
                             }
                         }
@@ -1261,8 +1279,7 @@ impl<M: Multibody> Transcription<'_, M> {
                         &x[ph.acc + e * 2 * n + side * n..ph.acc + e * 2 * n + (side + 1) * n]
                     };
                     let frc = |e: usize, side: usize| {
-                        &x[ph.force + e * 4 * nk + side * 2 * nk
-                            ..ph.force + e * 4 * nk + (side + 1) * 2 * nk]
+                        &x[ph.force + (e + side) * 2 * nk..ph.force + (e + side + 1) * 2 * nk]
                     };
                     let ctl = |e: usize, side: usize| match controls {
                         Controls::Continuous => {

@@ -4,8 +4,8 @@
 //! limited number of elements").
 //!
 //! Every field keeps its interpolation: coordinates and continuous controls are evaluated as
-//! the piecewise-linear functions they are at the new nodes; discontinuous piecewise-linear
-//! fields (weak-form accelerations, contact forces, discontinuous controls) are evaluated at
+//! the piecewise-linear functions they are at the new nodes (so are contact forces);
+//! discontinuous piecewise-linear fields (weak-form accelerations, discontinuous controls) are evaluated at
 //! each new element's two ends from inside that element, so a jump at an old node stays a jump
 //! when that node is kept; durations, impulses, boundary velocities and the auxiliary integral
 //! variable are copied.
@@ -58,7 +58,7 @@ impl<M: Multibody> Transcription<'_, M> {
             // forces), continuous piecewise linear.
             let node_fields: Vec<(usize, usize, usize)> = match self.method {
                 Method::WeakForm { controls, .. } => {
-                    let mut f = vec![(new.q, old.q, n)];
+                    let mut f = vec![(new.q, old.q, n), (new.force, old.force, 2 * nk)];
                     if controls == Controls::Continuous {
                         f.push((new.ctrl, old.ctrl, nc));
                     }
@@ -88,7 +88,7 @@ impl<M: Multibody> Transcription<'_, M> {
                 y[new.u0..new.u0 + n].copy_from_slice(&x[old.u0..old.u0 + n]);
                 y[new.u1..new.u1 + n].copy_from_slice(&x[old.u1..old.u1 + n]);
                 // Element fields, discontinuous piecewise linear: (start, values per side).
-                let mut fields = vec![(new.acc, old.acc, n), (new.force, old.force, 2 * nk)];
+                let mut fields = vec![(new.acc, old.acc, n)];
                 if controls == Controls::Discontinuous {
                     fields.push((new.ctrl, old.ctrl, nc));
                 }

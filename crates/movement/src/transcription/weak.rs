@@ -17,9 +17,15 @@
 //!
 //! Accelerations `a` are discontinuous piecewise linear (two values per element) and solved
 //! from `int (M a - f) . da dt = 0` (eq. 2.15) or from the strong form (eq. 2.13) at both ends
-//! of the element; contact is zero acceleration of the contact point weighted with the contact
-//! force's discontinuous linear interpolation (eq. 2.17), the displacement condition (eq. 2.18)
-//! is a junction row, see [`super::Transcription`].
+//! of the element. Contact forces are continuous piecewise linear (values at the nodes); the
+//! contact rows are one pair per node, either the thesis's zero acceleration of the contact
+//! point weighted with the force's hat functions (eq. 2.17, with the displacement condition
+//! eq. 2.18 as a row at the phase ends) or the point's position held at every node and at rest
+//! in the end boundary velocity ([`ContactRows::Positions`]). The discontinuous forces of an
+//! earlier version had four values per element and the Positions rows then added a second
+//! pair per element (zero mean acceleration of eq. 2.15's accelerations, which are only first
+//! order accurate: the element velocity is constant), so the force was determined twice, by
+//! eq. 2.8 holding the nodes and by eq. 2.15 (issue 13; test `feasible` measures the orders).
 
 use super::{Accelerations, Controls, Method, Transcription, applied_forces, lerp};
 use crate::model::{Multibody, Scalar};
@@ -86,7 +92,7 @@ pub(crate) fn element_variables<M: Multibody>(
         v.extend(ph.acc + e * 2 * n..ph.acc + (e + 1) * 2 * n);
     }
     if part != Part::Effort {
-        v.extend(ph.force + e * 4 * nk..ph.force + (e + 1) * 4 * nk);
+        v.extend(ph.force + e * 2 * nk..ph.force + (e + 2) * 2 * nk);
     }
     if part == Part::Motion {
         if e == 0 {
@@ -145,12 +151,16 @@ pub(crate) fn element_rows<M: Multibody>(
             r.extend(rb.velocity + e * nv..rb.velocity + (e + 1) * nv);
             if e + 1 < ne {
                 r.extend(rb.path + e * np..rb.path + (e + 1) * np);
+            } else {
+                // The contact rows of the last node ([`ContactRows::Positions`]: the point at
+                // rest in the boundary velocity `u_1`).
+                r.extend(rb.contact + ne * 2 * nk..rb.contact + (ne + 1) * 2 * nk);
             }
             r
         }
         Part::Accelerations => {
             let mut r: Vec<usize> = (rb.second + e * 2 * n..rb.second + (e + 1) * 2 * n).collect();
-            r.extend(rb.contact + e * 4 * nk..rb.contact + (e + 1) * 4 * nk);
+            r.extend(rb.contact + e * 2 * nk..rb.contact + (e + 2) * 2 * nk);
             r
         }
         Part::Effort => t.aux.map(|(_, row)| vec![row]).unwrap_or_default(),
@@ -230,15 +240,16 @@ pub(crate) fn eval<M: Multibody, D: Scalar>(
                         g[acc + i] += r[i] * (w * (1.0 - s));
                         g[acc + n + i] += r[i] * (w * s);
                     }
+                    // Eq. 2.17 with the continuous force's hat functions as weights: the
+                    // rows of nodes e and e + 1 (each node's row sums its two elements).
                     for (k, &ci) in ph.contacts.iter().enumerate() {
+                        if pr.contacts[ci].rows != ContactRows::Accelerations {
+                            continue;
+                        }
                         let ac = model.point_acceleration(&q, &v, &a, pr.contacts[ci].point);
-                        let (left, right) = match pr.contacts[ci].rows {
-                            ContactRows::Accelerations => (w * (1.0 - s), w * s),
-                            ContactRows::PositionAndMeanAcceleration => (w, 0.0),
-                        };
                         for d in 0..2 {
-                            g[con + 2 * k + d] += ac[d] * left;
-                            g[con + 2 * nk + 2 * k + d] += ac[d] * right;
+                            g[con + 2 * k + d] += ac[d] * (w * (1.0 - s));
+                            g[con + 2 * nk + 2 * k + d] += ac[d] * (w * s);
                         }
                     }
                 }
@@ -251,25 +262,20 @@ pub(crate) fn eval<M: Multibody, D: Scalar>(
                     let applied = applied_forces(model, pr, &ph.contacts, q, &v, c, f);
                     let r = residual(model, q, &v, a, &applied);
                     g[acc + side * n..acc + (side + 1) * n].copy_from_slice(&r);
+                    // Strong form: zero acceleration at the element's left node (and at the
+                    // last node from the last element), so every node has its row once.
+                    if side == 1 && e + 1 < ne {
+                        continue;
+                    }
                     for (k, &ci) in ph.contacts.iter().enumerate() {
                         let contact = &pr.contacts[ci];
-                        if side == 1 && contact.rows == ContactRows::PositionAndMeanAcceleration {
+                        if contact.rows != ContactRows::Accelerations {
                             continue;
                         }
                         let ac = model.point_acceleration(q, &v, a, contact.point);
                         let at = con + side * 2 * nk + 2 * k;
-                        match contact.rows {
-                            ContactRows::Accelerations => {
-                                g[at] = ac[0];
-                                g[at + 1] = ac[1];
-                            }
-                            // Strong form: the mean of the two ends' accelerations.
-                            ContactRows::PositionAndMeanAcceleration => {
-                                let ab = model.point_acceleration(qb, &v, ab, contact.point);
-                                g[at] = (ac[0] + ab[0]) * 0.5;
-                                g[at + 1] = (ac[1] + ab[1]) * 0.5;
-                            }
-                        }
+                        g[at] = ac[0];
+                        g[at + 1] = ac[1];
                     }
                 }
                 position_rows(t, p, qa, qb, &mut g[con..]);
@@ -340,12 +346,22 @@ pub(crate) fn eval<M: Multibody, D: Scalar>(
             let PathConstraint::PointAbove { point, .. } = c;
             g[path + i] = model.point_position(qb, *point)[1];
         }
+    } else if let Some(u) = u1 {
+        // [`ContactRows::Positions`]: the point at rest in the end boundary velocity.
+        for (k, &ci) in ph.contacts.iter().enumerate() {
+            let contact = &pr.contacts[ci];
+            if contact.rows == ContactRows::Positions {
+                let vp = model.point_velocity(qb, u, contact.point);
+                g[path + 2 * k] = vp[0];
+                g[path + 2 * k + 1] = vp[1];
+            }
+        }
     }
     D::from(0.0)
 }
 
-/// [`ContactRows::PositionAndMeanAcceleration`]: the contact point's position at the
-/// element's right node minus its left, in the rows of the right force values.
+/// [`ContactRows::Positions`]: the contact point's position at the element's right node minus
+/// its left, in the rows of the element's left node.
 fn position_rows<M: Multibody, D: Scalar>(
     t: &Transcription<'_, M>,
     p: usize,
@@ -354,16 +370,15 @@ fn position_rows<M: Multibody, D: Scalar>(
     g: &mut [D],
 ) {
     let ph = &t.phases[p];
-    let nk = ph.contacts.len();
     for (k, &ci) in ph.contacts.iter().enumerate() {
         let contact = &t.problem.contacts[ci];
-        if contact.rows == ContactRows::PositionAndMeanAcceleration {
+        if contact.rows == ContactRows::Positions {
             let (a, b) = (
                 t.model.point_position(qa, contact.point),
                 t.model.point_position(qb, contact.point),
             );
-            g[2 * nk + 2 * k] = b[0] - a[0];
-            g[2 * nk + 2 * k + 1] = b[1] - a[1];
+            g[2 * k] = b[0] - a[0];
+            g[2 * k + 1] = b[1] - a[1];
         }
     }
 }

@@ -11,7 +11,7 @@ use motus_movement::{Method, checks, solve};
 use motus_nlp::Settings;
 
 #[test]
-#[ignore = "the two_link hop does not solve yet (issue 13 item 3): elastic mode ends at a local minimum of the violation or the iteration limit (note issue-13-engine.md)"]
+#[ignore = "the two_link hop does not solve yet (issue 13 item 3): with continuous contact forces it reaches the 500-iteration limit (378 s, worst rows eq. 2.15 at 0.2), note issue-13.md"]
 fn the_hop_solves_from_the_default_start_and_obeys_mechanics() {
     let tl = TwoLink::default();
     let model = tl.model();
