@@ -716,7 +716,11 @@ fn browser_results_without_a_posture_show_no_values() {
                 "strength": {"right": weak, "left": weak}}}),
     );
     assert_eq!(r.status, 201, "{}", r.text);
-    let severe = submit(json!({"kind": "posture", "assessment_id": r.json()["id"]}));
+    // Free feet, as in that test: with the preferred stance imposed the SQP ends at its
+    // iteration limit (a failed result, also without a posture) instead of proving the
+    // infeasibility this test shows.
+    let severe = submit(json!({"kind": "posture", "assessment_id": r.json()["id"],
+        "options": {"free_feet": true}}));
     let bad = submit(json!({"kind": "posture", "assessment_id": aid,
         "overrides": {"orthoses": {"right": {"type": "rigid_afo", "angle_deg": 12}}},
         "options": {"allow_contradiction": true}}));
