@@ -86,7 +86,11 @@ fn api_and_worker_processes_share_the_queue_through_sigkills() {
         std::thread::spawn(move || {
             let mut rng = Rng(seed);
             while !stop.load(Ordering::SeqCst) {
-                std::thread::sleep(Duration::from_millis(2000 + rng.below(3000)));
+                // Every 0.5-2 s: with 16-start jobs (about 0.1-0.3 s each) the queue of 500
+                // drains in tens of seconds, so a run sees a dozen kills, most of them of a
+                // worker in the middle of a job. (One-start jobs took 0.5 s while the default
+                // posture stood on a saddle; at 10 ms the queue drained before a third kill.)
+                std::thread::sleep(Duration::from_millis(500 + rng.below(1500)));
                 if stop.load(Ordering::SeqCst) {
                     break;
                 }
@@ -118,7 +122,7 @@ fn api_and_worker_processes_share_the_queue_through_sigkills() {
                                 "/api/v1/jobs",
                                 token,
                                 &json!({"kind": "posture", "input": input,
-                                        "options": {"starts": 1}}),
+                                        "options": {"starts": 16}}),
                             );
                             assert_eq!(r.status, 202, "{}", r.text);
                             r.json()["id"].as_i64().unwrap()
