@@ -556,10 +556,9 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         {
             return false;
         }
-        let Some(trial) = second_order::escape(sp, &self.point, &check, self.nu) else {
+        let Some(mut trial) = second_order::escape(sp, &self.point, &check, self.nu) else {
             return false;
         };
-        let mut trial = trial;
         sp.eval_derivatives(&mut trial);
         self.point = trial;
         self.second_order.negative_curvature_steps += 1;
