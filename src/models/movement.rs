@@ -192,10 +192,12 @@ impl<M: MovementModel> Model for Movement<M> {
                 None => StopReason::Cancelled,
             })),
             Status::TimeLimit => Err(RunError::Stopped(StopReason::TimeLimit)),
-            Status::IterationLimit | Status::NumericalFailure => Ok(Outcome::Unsolved {
-                result,
-                reason: reason(status, &message),
-            }),
+            Status::IterationLimit | Status::NumericalFailure | Status::SaddlePoint => {
+                Ok(Outcome::Unsolved {
+                    result,
+                    reason: reason(status, &message),
+                })
+            }
         }
     }
 

@@ -14,6 +14,10 @@ pub enum Status {
     Cancelled,
     /// The solver could not make progress (QP failure, non-finite values, line search failure).
     NumericalFailure,
+    /// The first-order (KKT) conditions hold but the second-order check found a direction of
+    /// negative curvature that the negative-curvature steps could not leave (or they were
+    /// switched off): `x` is a saddle point, not a minimum, and is not an answer.
+    SaddlePoint,
 }
 
 impl Status {
@@ -27,6 +31,7 @@ impl Status {
             Status::TimeLimit => "time_limit",
             Status::Cancelled => "cancelled",
             Status::NumericalFailure => "numerical_failure",
+            Status::SaddlePoint => "saddle_point",
         }
     }
 
@@ -100,7 +105,7 @@ pub struct Timing {
 pub struct SecondOrder {
     /// `Some(true)`: a local minimum to second order (within the tolerance
     /// `sqp::second_order::CURVATURE_TOLERANCE`); `Some(false)`: a saddle point, **not** a
-    /// minimum, even if `status` is `Optimal`; `None`: not checked (the solve did not end at a
+    /// minimum (a solve that ends there has status [`Status::SaddlePoint`]); `None`: not checked (the solve did not end at a
     /// KKT point, damped BFGS mode, or the factorization failed).
     pub positive_semidefinite: Option<bool>,
     /// Smallest eigenvalue of the reduced Hessian of the (unscaled) Lagrangian, when it was
@@ -128,7 +133,7 @@ pub struct Solution {
     pub log: Vec<Iteration>,
     /// The most violated constraints and bounds at `x`, largest first (empty when feasible).
     pub worst_violations: Vec<Violation>,
-    /// Why the solve ended, in words (empty for `Optimal`, except at a saddle point).
+    /// Why the solve ended, in words (empty for `Optimal`).
     pub message: String,
     /// Number of QP subproblems solved by Clarabel.
     pub qp_solves: usize,

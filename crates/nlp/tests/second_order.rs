@@ -107,7 +107,8 @@ fn bound_saddle_is_detected_with_its_curvature() {
         ..Default::default()
     };
     let sol = sqp::solve(&problem, &start, &no_steps(), &mut |_| {});
-    assert_eq!(sol.status, Status::Optimal, "{}", sol.message);
+    assert_eq!(sol.status, Status::SaddlePoint, "{}", sol.message);
+    assert!(!sol.status.is_success());
     assert!(sol.x[0].abs() < 1e-8 && sol.x[1] == 0.0, "x = {:?}", sol.x);
     assert_eq!(sol.second_order.positive_semidefinite, Some(false));
     let c = sol.second_order.min_curvature.expect("formed densely");
@@ -144,7 +145,7 @@ fn constrained_saddle_is_detected_and_left() {
         ..Default::default()
     };
     let flagged = sqp::solve(&problem, &start, &no_steps(), &mut |_| {});
-    assert_eq!(flagged.status, Status::Optimal, "{}", flagged.message);
+    assert_eq!(flagged.status, Status::SaddlePoint, "{}", flagged.message);
     assert!(
         (flagged.objective - 0.5).abs() < 1e-8,
         "f = {}",
@@ -169,7 +170,8 @@ fn constrained_saddle_is_detected_and_left() {
 }
 
 /// Above `DENSE_LIMIT` free variables only the sparse inertia test runs: the saddle is
-/// flagged, no curvature is claimed and no step is taken.
+/// reported as such (status `SaddlePoint`, not a success), no curvature is claimed and no step
+/// is taken.
 #[test]
 fn large_saddle_is_flagged_by_inertia_alone() {
     let extra = sqp::second_order::DENSE_LIMIT;
@@ -181,7 +183,7 @@ fn large_saddle_is_flagged_by_inertia_alone() {
         ..Default::default()
     };
     let sol = sqp::solve(&problem, &start, &Settings::default(), &mut |_| {});
-    assert_eq!(sol.status, Status::Optimal, "{}", sol.message);
+    assert_eq!(sol.status, Status::SaddlePoint, "{}", sol.message);
     assert_eq!(sol.x[1], 0.0);
     assert_eq!(sol.second_order.positive_semidefinite, Some(false));
     assert_eq!(sol.second_order.min_curvature, None);

@@ -29,6 +29,9 @@ pub enum PostureStatus {
     TimeLimit,
     Cancelled,
     NumericalFailure,
+    /// The solver ended at a stationary point that is not a minimum (a saddle point it could not
+    /// leave): not a predicted posture, so the result carries no posture values.
+    SaddlePoint,
 }
 
 impl PostureStatus {
@@ -41,6 +44,7 @@ impl PostureStatus {
             PostureStatus::TimeLimit => "time_limit",
             PostureStatus::Cancelled => "cancelled",
             PostureStatus::NumericalFailure => "numerical_failure",
+            PostureStatus::SaddlePoint => "saddle_point",
         }
     }
     /// A posture was found.
@@ -60,6 +64,7 @@ impl From<motus_nlp::Status> for PostureStatus {
             S::TimeLimit => PostureStatus::TimeLimit,
             S::Cancelled => PostureStatus::Cancelled,
             S::NumericalFailure => PostureStatus::NumericalFailure,
+            S::SaddlePoint => PostureStatus::SaddlePoint,
         }
     }
 }
@@ -296,7 +301,7 @@ pub struct ClosestInfeasible {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct PostureResult {
     /// `optimal`, `acceptable`, `infeasible`, `iteration_limit`, `time_limit`, `cancelled`,
-    /// `numerical_failure`.
+    /// `numerical_failure`, `saddle_point`.
     pub status: PostureStatus,
     /// Why no posture was found, in clinical terms (only when the status is not a success).
     #[serde(default, skip_serializing_if = "Option::is_none")]

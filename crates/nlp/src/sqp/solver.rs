@@ -1166,6 +1166,11 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         }
         let x = self.point.x.clone();
         if self.second_order.positive_semidefinite == Some(false) {
+            // A KKT point with negative reduced curvature is not a minimum: never report it as
+            // one, so that callers (posture, movement, the service) do not show it as an answer.
+            if status.is_success() {
+                status = Status::SaddlePoint;
+            }
             let curvature = match self.second_order.min_curvature {
                 Some(c) => format!("smallest eigenvalue {c:.3e}"),
                 None => "inertia test".to_string(),
