@@ -153,7 +153,7 @@ impl Model for Posture {
     }
 
     fn description(&self) -> &'static str {
-        "3D standing posture of an assessment: 21 dof, 30 muscle groups, least squared activation"
+        "3D standing posture of an assessment: 21 dof, 32 leg and 6 trunk muscle groups, least squared activation"
     }
 
     fn validate(&self, input: &Value, opts: &Value) -> Result<Parsed, FieldError> {

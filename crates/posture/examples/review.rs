@@ -26,7 +26,7 @@ fn row(name: &str, status: &str, r: &Posture) {
     let shear = |f: [f64; 3]| (f[0] * f[0] + f[2] * f[2]).sqrt() / r.body_weight_n * 100.0;
     let act = |k: &str| r.activations.get(k).copied().unwrap_or(f64::NAN);
     println!(
-        "{name:18} {:>10} kf {:5.1} {:5.1} hf {:5.1} {:5.1} df {:5.1} {:5.1} sva {:5.1} {:5.1} tilt {:5.1} obl {:5.1} trunk {:5.1} com+ {:5.1}cm w {:4.1}cm toe {:4.1} {:4.1} sh% {:4.1} {:4.1} sol {:.3} gas {:.3} vas {:.3} cost {:.5}",
+        "{name:18} {:>10} kf {:5.1} {:5.1} hf {:5.1} {:5.1} df {:5.1} {:5.1} sva {:5.1} {:5.1} tilt {:5.1} obl {:5.1} trunk {:5.1} com+ {:5.1}cm w {:4.1}cm toe {:4.1} {:4.1} sh% {:4.1} {:4.1} sol {:.3} gas {:.3} per {:.3} vas {:.3} cost {:.5}",
         status,
         c.knee_flexion_r,
         c.knee_flexion_l,
@@ -47,6 +47,7 @@ fn row(name: &str, status: &str, r: &Posture) {
         shear(r.ground_reaction.l.force_n),
         0.5 * (act("3_other_plantarflexors_r") + act("3_other_plantarflexors_l")),
         0.5 * (act("2_gastrocnemius_r") + act("2_gastrocnemius_l")),
+        0.5 * (act("16_peronei_r") + act("16_peronei_l")),
         0.5 * (act("7_vasti_r") + act("7_vasti_l")),
         r.cost,
     );

@@ -30,7 +30,8 @@
 //! | --- | --- | --- | --- | --- | --- | --- |
 //! | factor | 0 | 0.01 | 0.03 | 0.10 | 0.40 | 1.00 |
 //!
-//! linearly interpolated between integer grades. Source: the grade 3 anchor (moving the limb
+//! linearly interpolated between integer grades (the plantarflexors use the heel-raise scale
+//! by default, below). Source: the grade 3 anchor (moving the limb
 //! against gravity only) and the grade 4 anchor follow Dvir Z., "Grade 4 in manual muscle testing:
 //! the problem with submaximal strength assessment", Clinical Rehabilitation 11:36-41, 1997, who
 //! found the antigravity moment (grade 3) to be 5-10 % of maximal strength at the knee and 4-65 %
@@ -41,13 +42,22 @@
 //! against body weight. The mapping is coarse by nature; when a dynamometer value exists, give it
 //! as `{"percent": P}`.
 //!
+//! Plantarflexion is graded differently in the clinic: Daniels and Worthingham (Hislop, Avers
+//! and Brown 2014) grade it by standing single-limb heel raises, grade 3 being one full raise,
+//! i.e. the whole body held on the forefoot. With `strength.plantarflexion_grading.scale:
+//! "heel_raise"` (the default) a plantarflexion grade uses the grade-3 anchor computed from the
+//! heel-raise moment ([`crate::grading`]; 0.433 of normal for the default full raise of 25
+//! deg) and grade 4 halfway to normal; `"generic"` uses the table above for plantarflexion too.
+//!
 //! A muscle function is mapped onto the muscle groups of Table 2.1 of the thesis that serve it.
 //! A group's capacity about each coordinate it crosses uses the strength of the function it
 //! serves *there* ([`curve_function`]): the gastrocnemius uses plantarflexion at the ankle and
 //! knee flexion at the knee, the hamstrings hip extension at the hip and knee flexion at the knee.
 //! (A mean over all of a group's functions would leave a plantarflexor-weak gastrocnemius with
-//! half its ankle strength.) The subtalar joint has no function of its own in the assessment: a
-//! group's subtalar capacity uses the function it serves at the ankle. [`Strength::group_factor`]
+//! half its ankle strength.) At the subtalar joint an everting moment serves `eversion` (the
+//! peronei, group 16); an inverting moment has no function of its own in the assessment and uses
+//! the function the group serves at the ankle (tibialis posterior with the plantarflexors,
+//! tibialis anterior with the dorsiflexors). [`Strength::group_factor`]
 //! (the mean over [`group_functions`]) is kept only to name very weak groups in diagnoses.
 
 use serde::{Deserialize, Serialize};
@@ -160,6 +170,67 @@ pub struct StrengthSides {
     /// Left side.
     #[serde(default)]
     pub left: Strength,
+    /// Which scale the plantarflexion grades are on (default: the heel-raise scale of Daniels
+    /// and Worthingham).
+    #[serde(default)]
+    pub plantarflexion_grading: PlantarflexionGrading,
+}
+
+impl StrengthSides {
+    /// The strength factor of function `f` on side `side` (0 right, 1 left): a percent as
+    /// given; a grade by the generic table, except plantarflexion on the heel-raise scale
+    /// ([`crate::grading`]).
+    pub fn factor(&self, side: usize, f: Function) -> f64 {
+        let v = [&self.right, &self.left][side].get(f);
+        match (f, v, self.plantarflexion_grading.scale) {
+            (Function::Plantarflexion, StrengthValue::Grade(g), PlantarflexionScale::HeelRaise) => {
+                crate::grading::heel_raise_grade_to_strength_factor(
+                    g,
+                    self.plantarflexion_grading.full_raise_plantarflexion_deg,
+                )
+            }
+            _ => v.factor(),
+        }
+    }
+
+    /// Strength factor of muscle group `group` (1-16) on side `side`: the mean of the factors
+    /// of the functions it serves (used only to name very weak groups in diagnoses).
+    pub fn group_factor(&self, side: usize, group: usize) -> f64 {
+        let functions = group_functions(group);
+        functions.iter().map(|f| self.factor(side, *f)).sum::<f64>() / functions.len() as f64
+    }
+}
+
+/// The scale of the plantarflexion grades.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantarflexionScale {
+    /// Daniels and Worthingham's standing heel raises (Hislop, Avers and Brown 2014): grade 3 =
+    /// one full single-limb heel raise ([`crate::grading`]).
+    #[default]
+    HeelRaise,
+    /// The generic table of the other functions (grade 3 = against gravity only, 10 %).
+    Generic,
+}
+
+/// How the plantarflexion grades were taken.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantarflexionGrading {
+    /// `heel_raise` (default) or `generic`.
+    pub scale: PlantarflexionScale,
+    /// Ankle plantarflexion at the top of a full heel raise, deg, 10 to 40, default 25 (the
+    /// grading text says "full range"; our choice, see [`crate::grading`]).
+    pub full_raise_plantarflexion_deg: f64,
+}
+
+impl Default for PlantarflexionGrading {
+    fn default() -> Self {
+        PlantarflexionGrading {
+            scale: PlantarflexionScale::HeelRaise,
+            full_raise_plantarflexion_deg: crate::grading::DEFAULT_FULL_RAISE_PLANTARFLEXION_DEG,
+        }
+    }
 }
 
 /// One strength value: an MMT grade or a percent of normal.
@@ -214,7 +285,9 @@ pub struct Strength {
     /// Ankle dorsiflexion (group 1: tibialis anterior, peroneus tertius, toe extensors).
     #[serde(default)]
     pub dorsiflexion: StrengthValue,
-    /// Ankle plantarflexion (groups 2 and 3: gastrocnemius, soleus and the other plantarflexors).
+    /// Ankle plantarflexion (groups 2, 3 and 16: gastrocnemius, soleus and the other
+    /// plantarflexors, peronei). A grade is on the heel-raise scale by default
+    /// (`plantarflexion_grading`).
     #[serde(default)]
     pub plantarflexion: StrengthValue,
     /// Knee flexion (groups 2, 4, 14: gastrocnemius, hamstrings, biceps femoris short head).
@@ -243,9 +316,12 @@ pub struct Strength {
     /// Hip external rotation (groups 13, 15: quadratus femoris and gemelli, iliopsoas).
     #[serde(default)]
     pub hip_external_rotation: StrengthValue,
+    /// Subtalar eversion (group 16: peroneus brevis and longus).
+    #[serde(default)]
+    pub eversion: StrengthValue,
 }
 
-/// The ten muscle functions of [`Strength`], in a fixed order.
+/// The eleven muscle functions of [`Strength`], in a fixed order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Function {
     Dorsiflexion,
@@ -258,6 +334,7 @@ pub enum Function {
     HipAdduction,
     HipInternalRotation,
     HipExternalRotation,
+    Eversion,
 }
 
 impl Strength {
@@ -274,10 +351,11 @@ impl Strength {
             Function::HipAdduction => self.hip_adduction,
             Function::HipInternalRotation => self.hip_internal_rotation,
             Function::HipExternalRotation => self.hip_external_rotation,
+            Function::Eversion => self.eversion,
         }
     }
 
-    fn fields(&self) -> [(&'static str, StrengthValue); 10] {
+    fn fields(&self) -> [(&'static str, StrengthValue); 11] {
         [
             ("dorsiflexion", self.dorsiflexion),
             ("plantarflexion", self.plantarflexion),
@@ -289,21 +367,16 @@ impl Strength {
             ("hip_adduction", self.hip_adduction),
             ("hip_internal_rotation", self.hip_internal_rotation),
             ("hip_external_rotation", self.hip_external_rotation),
+            ("eversion", self.eversion),
         ]
-    }
-
-    /// Strength factor of muscle group `group` (1-15, Table 2.1): the mean of the factors of
-    /// the functions it serves.
-    pub fn group_factor(&self, group: usize) -> f64 {
-        let functions = group_functions(group);
-        functions.iter().map(|f| self.get(*f).factor()).sum::<f64>() / functions.len() as f64
     }
 }
 
 /// The function a group's moment about leg coordinate `coord` serves, from the sign of that
 /// moment (gait2392 signs: + hip flexion, adduction, internal rotation, knee extension, ankle
-/// dorsiflexion). `ankle_sign` is the sign of the group's ankle moment, used for the subtalar
-/// joint (see the module docs); `None` if the group does not cross the ankle.
+/// dorsiflexion, subtalar inversion). At the subtalar joint an everting moment serves eversion;
+/// an inverting one the function of the group's ankle moment of sign `ankle_sign` (see the
+/// module docs; `None` if the group does not cross the ankle).
 pub fn curve_function(
     coord: crate::curves::LegCoord,
     sign: f64,
@@ -318,6 +391,7 @@ pub fn curve_function(
         C::HipRotation => [HipExternalRotation, HipInternalRotation][pos as usize],
         C::Knee => [KneeFlexion, KneeExtension][pos as usize],
         C::Ankle => [Plantarflexion, Dorsiflexion][pos as usize],
+        C::Subtalar if !pos => Eversion,
         C::Subtalar => match ankle_sign {
             Some(a) => curve_function(C::Ankle, a, None),
             None => [Plantarflexion, Dorsiflexion][pos as usize],
@@ -325,7 +399,8 @@ pub fn curve_function(
     }
 }
 
-/// The muscle functions each of the 15 groups serves, from Table 2.1 of the thesis.
+/// The muscle functions each of the 16 groups serves, from Table 2.1 of the thesis (group 3
+/// without the peronei; group 16, the peronei, plantarflex and evert).
 pub fn group_functions(group: usize) -> &'static [Function] {
     use Function::*;
     match group {
@@ -344,7 +419,8 @@ pub fn group_functions(group: usize) -> &'static [Function] {
         13 => &[HipExternalRotation],
         14 => &[KneeFlexion],
         15 => &[HipFlexion, HipAdduction, HipExternalRotation],
-        _ => panic!("muscle group {group} does not exist (1-15)"),
+        16 => &[Plantarflexion, Eversion],
+        _ => panic!("muscle group {group} does not exist (1-16)"),
     }
 }
 
@@ -723,6 +799,15 @@ impl Assessment {
                 }
             }
         }
+        check_range(
+            "strength.plantarflexion_grading.full_raise_plantarflexion_deg",
+            self.strength
+                .plantarflexion_grading
+                .full_raise_plantarflexion_deg,
+            10.0,
+            40.0,
+            "deg",
+        )?;
 
         for (side, rom) in [("right", &self.rom_deg.right), ("left", &self.rom_deg.left)] {
             for ((name, lo, hi), v) in ROM_LIMITS.iter().zip(rom.values()) {
@@ -1037,12 +1122,54 @@ mod tests {
 
     #[test]
     fn group_factor_is_mean_of_its_functions() {
-        let s = Strength {
-            knee_flexion: StrengthValue::Grade(0.0),
-            ..Strength::default()
+        let s = StrengthSides {
+            left: Strength {
+                knee_flexion: StrengthValue::Grade(0.0),
+                eversion: StrengthValue::Grade(0.0),
+                ..Strength::default()
+            },
+            ..StrengthSides::default()
         };
-        assert_eq!(s.group_factor(14), 0.0);
-        assert!((s.group_factor(4) - 2.0 / 3.0).abs() < 1e-15);
-        assert_eq!(s.group_factor(7), 1.0);
+        assert_eq!(s.group_factor(1, 14), 0.0);
+        assert!((s.group_factor(1, 4) - 2.0 / 3.0).abs() < 1e-15);
+        assert_eq!(s.group_factor(1, 7), 1.0);
+        assert_eq!(s.group_factor(1, 16), 0.5);
+        assert_eq!(s.group_factor(0, 16), 1.0);
+    }
+
+    #[test]
+    fn plantarflexion_grades_use_the_heel_raise_scale_unless_told_otherwise() {
+        let weak = |scale| StrengthSides {
+            right: Strength {
+                plantarflexion: StrengthValue::Grade(3.0),
+                knee_extension: StrengthValue::Grade(3.0),
+                ..Strength::default()
+            },
+            plantarflexion_grading: PlantarflexionGrading {
+                scale,
+                ..PlantarflexionGrading::default()
+            },
+            ..StrengthSides::default()
+        };
+        let heel = weak(PlantarflexionScale::HeelRaise);
+        let s3 = crate::grading::grade_3_anchor(25.0);
+        assert!((heel.factor(0, Function::Plantarflexion) - s3).abs() < 1e-15);
+        assert!((heel.factor(0, Function::KneeExtension) - 0.10).abs() < 1e-15);
+        let generic = weak(PlantarflexionScale::Generic);
+        assert!((generic.factor(0, Function::Plantarflexion) - 0.10).abs() < 1e-15);
+        // A percent is a percent on either scale.
+        let mut pct = heel.clone();
+        pct.right.plantarflexion = StrengthValue::Percent(Percent { percent: 20.0 });
+        assert!((pct.factor(0, Function::Plantarflexion) - 0.2).abs() < 1e-15);
+        // The subtalar joint: eversion for an everting moment, the ankle's function otherwise.
+        use crate::curves::LegCoord;
+        assert_eq!(
+            curve_function(LegCoord::Subtalar, -1.0, Some(-1.0)),
+            Function::Eversion
+        );
+        assert_eq!(
+            curve_function(LegCoord::Subtalar, 1.0, Some(-1.0)),
+            Function::Plantarflexion
+        );
     }
 }

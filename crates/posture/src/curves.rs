@@ -1,9 +1,21 @@
-//! Smooth maximum-moment curves of the 15 muscle groups of one leg (Table 2.1 of the thesis).
+//! Smooth maximum-moment curves of the 16 muscle groups of one leg: the 15 of Table 2.1 of the
+//! thesis with the peronei taken out of group 3 as group 16 (issue 11 item 2).
 //!
 //! Source: `data/group_moment_curves.csv` and `data/biarticular_knee_dependence.csv`, derived from
 //! gait2392 (Delp et al. 1990; see `data/README.md`): for each group and each coordinate it
 //! crosses, the force-length-scaled maximum isometric moment at full activation
 //! (`max_moment_fl_Nm`) on a 5 deg grid, the other coordinates at zero.
+//!
+//! Group 3 of the thesis ("other plantarflexors") serves opposite functions at the subtalar
+//! joint: soleus, tibialis posterior and the long toe flexors invert, peroneus brevis and longus
+//! evert, and the group's net subtalar moment (+15 N m at 0 deg) is the small difference of the
+//! two (+51 and -36 N m). One activation for both would let the model evert and invert with the
+//! same muscles, and an eversion weakness could not be given. The peronei are therefore their own
+//! group 16, and group 3 keeps the rest (`data/peronei_split_moment_curves.csv`, made from the
+//! same gait2392 muscles by `data/scripts/peronei_split.py`; `tests/peronei_data.rs` checks that
+//! the two parts add up to the thesis's group 3 at every grid angle). The public key of group 3
+//! stays `3_other_plantarflexors` (it is still the plantarflexors other than the gastrocnemius,
+//! now without the peronei).
 //!
 //! The tabulated curves have kinks where via points switch (data README, "Cautions"), and the
 //! SQP solver needs continuous first and second derivatives. Each curve is therefore replaced by
@@ -22,12 +34,21 @@ use std::sync::OnceLock;
 
 const CURVES_CSV: &str = include_str!("../data/group_moment_curves.csv");
 const BIART_CSV: &str = include_str!("../data/biarticular_knee_dependence.csv");
+const PERONEI_CSV: &str = include_str!("../data/peronei_split_moment_curves.csv");
 
-/// Names of the 15 groups as they appear in the data (index 0 = group 1).
-pub const GROUP_NAMES: [&str; 15] = [
+/// Number of muscle groups of one leg (the 15 of thesis Table 2.1, group 3 split into group 3
+/// without the peronei and the peronei as group 16). Every per-group array and offset uses it.
+pub const N_GROUPS: usize = 16;
+
+/// Index (0-based) of the peronei, group 16.
+pub const PERONEI: usize = 15;
+
+/// Names of the groups as they appear in the data (index 0 = group 1): groups 3 and 16 are read
+/// from `data/peronei_split_moment_curves.csv`, the others from `data/group_moment_curves.csv`.
+pub const GROUP_NAMES: [&str; N_GROUPS] = [
     "1_dorsiflexors",
     "2_gastrocnemius",
-    "3_other_plantarflexors",
+    "3a_plantarflexors_without_peronei",
     "4_hamstrings_biart",
     "5_glut_max23",
     "6_rect_fem",
@@ -40,10 +61,11 @@ pub const GROUP_NAMES: [&str; 15] = [
     "13_quadfem_gem",
     "14_bifemsh",
     "15_iliopsoas",
+    "16_peronei",
 ];
 
 /// Public names of the groups in results (`<name>_r`, `<name>_l`).
-pub const GROUP_KEYS: [&str; 15] = [
+pub const GROUP_KEYS: [&str; N_GROUPS] = [
     "1_dorsiflexors",
     "2_gastrocnemius",
     "3_other_plantarflexors",
@@ -59,7 +81,17 @@ pub const GROUP_KEYS: [&str; 15] = [
     "13_quadfem_gem",
     "14_bifemsh",
     "15_iliopsoas",
+    "16_peronei",
 ];
+
+/// The table a group's curves come from (groups 3 and 16: the peronei split).
+fn curves_csv(group: usize) -> &'static str {
+    if group == 2 || group == PERONEI {
+        PERONEI_CSV
+    } else {
+        CURVES_CSV
+    }
+}
 
 /// The six coordinates of one leg, in model order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -272,19 +304,19 @@ fn fit2(main_deg: &[f64], other_deg: &[f64], values: &[f64]) -> Poly2 {
 pub fn table_1d(group: usize, coord: LegCoord) -> (Vec<f64>, Vec<f64>) {
     let mut angles = Vec::new();
     let mut values = Vec::new();
-    for line in CURVES_CSV.lines().skip(1) {
+    for line in curves_csv(group).lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         if f.len() < 6 || f[0] != GROUP_NAMES[group] || f[1] != coord.data_name() {
             continue;
         }
-        let angle: f64 = f[2].parse().expect("angle in group_moment_curves.csv");
+        let angle: f64 = f[2].parse().expect("angle in a group curve table");
         if group == 14 && coord == LegCoord::HipFlexion && angle > 90.0 {
             continue; // iliopsoas path artefact above 90 deg (data README)
         }
         angles.push(angle);
         values.push(
             f[5].parse()
-                .expect("max_moment_fl_Nm in group_moment_curves.csv"),
+                .expect("max_moment_fl_Nm in a group curve table"),
         );
     }
     (angles, values)
@@ -330,7 +362,7 @@ pub const COUPLINGS: [(usize, LegCoord, LegCoord); 6] = [
 
 fn build() -> Vec<GroupCurve> {
     let mut out = Vec::new();
-    for group in 0..15 {
+    for group in 0..N_GROUPS {
         for coord in LegCoord::ALL {
             let coupling = COUPLINGS
                 .iter()
@@ -395,7 +427,7 @@ mod tests {
     #[test]
     fn every_group_has_curves_and_fits_are_close() {
         let cs = curves();
-        for g in 0..15 {
+        for g in 0..N_GROUPS {
             assert!(cs.iter().any(|c| c.group == g), "group {}", g + 1);
         }
         for c in cs {
@@ -416,10 +448,20 @@ mod tests {
 
     #[test]
     fn fit_reproduces_tabulated_values_at_standing_angles() {
-        // Soleus group at neutral ankle: table -160 N m (group_peak_summary at0_FL).
+        // Soleus group at neutral ankle: table -160 N m with the peronei (group_peak_summary
+        // at0_FL), -150.2 without them; the peronei plantarflex with -9.7 and evert with -35.9.
         let q = [0.0; 6];
         let t = max_moment(2, LegCoord::Ankle, &q);
-        assert!((t + 160.0).abs() < 10.0, "{t}");
+        assert!((t + 150.2).abs() < 10.0, "{t}");
+        let p = max_moment(PERONEI, LegCoord::Ankle, &q);
+        assert!((p + 9.7).abs() < 2.0, "{p}");
+        assert!((t + p + 160.0).abs() < 10.0, "{t} + {p}");
+        let e = max_moment(PERONEI, LegCoord::Subtalar, &q);
+        assert!((e + 35.9).abs() < 3.0, "{e}");
+        assert!(
+            max_moment(2, LegCoord::Subtalar, &q) > 40.0,
+            "the rest of group 3 inverts"
+        );
         // Vasti at full extension: about 120 N m (at0_FL).
         let t = max_moment(6, LegCoord::Knee, &q);
         assert!((t - 120.0).abs() < 15.0, "{t}");

@@ -3,7 +3,7 @@
 //! requirement that failed, and the names of the limits the closest point violates.
 
 use crate::assessment::{Assessment, FieldError, Orthosis};
-use crate::curves::{GROUP_KEYS, LegCoord};
+use crate::curves::{GROUP_KEYS, LegCoord, N_GROUPS};
 use crate::layout::{RowBlock, VarBlock, row_block, var_block};
 use crate::model::{COORDINATES, LUMBAR, Model, TRUNK_GROUPS, is_translation, leg_coordinate};
 use crate::problem::{PostureProblem, row};
@@ -116,7 +116,7 @@ pub(crate) fn diagnose(p: &PostureProblem, a: &Assessment, sol: &Solution) -> St
         "dorsiflexion",
     );
     for s in 0..2 {
-        let weak: Vec<&str> = (0..15)
+        let weak: Vec<&str> = (0..N_GROUPS)
             .filter(|&g| m.strength[s][g] < 0.15)
             .map(|g| GROUP_KEYS[g])
             .collect();
@@ -281,8 +281,8 @@ fn bound_limit_name(block: VarBlock, k: usize) -> String {
         B::Coordinates => format!("range of the pelvis position ({})", COORDINATES[k]),
         B::LegActivations => format!(
             "activation of {}_{} between 0 and 1",
-            GROUP_KEYS[k % 15],
-            SIDE_KEY[k / 15]
+            GROUP_KEYS[k % N_GROUPS],
+            SIDE_KEY[k / N_GROUPS]
         ),
         B::TrunkActivations => format!("activation of {} between 0 and 1", TRUNK_GROUPS[k].0),
         B::ContactForces => format!(

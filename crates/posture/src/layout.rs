@@ -17,7 +17,7 @@ use std::sync::OnceLock;
 pub enum VarBlock {
     /// The 21 gait2392 coordinates (rad; pelvis translations in m).
     Coordinates,
-    /// Leg group activations: side s, group g at `15 s + g`.
+    /// Leg group activations: side s, group g at `N_GROUPS s + g`.
     LegActivations,
     /// Trunk group activations.
     TrunkActivations,
@@ -302,7 +302,7 @@ pub fn layout() -> &'static Layout {
 pub mod var {
     use super::VarBlock as B;
     pub const Q: usize = B::Coordinates.start();
-    /// Leg activations: side s, group g at `A + 15 s + g`.
+    /// Leg activations: side s, group g at `A + N_GROUPS s + g`.
     pub const A: usize = B::LegActivations.start();
     /// Trunk activations.
     pub const T: usize = B::TrunkActivations.start();
@@ -353,7 +353,8 @@ mod tests {
 
     #[test]
     fn blocks_tile_the_variables_and_rows_and_keep_the_element_code_indices() {
-        // The indices the element code was written against (joint row i is coordinate i).
+        // The indices the element code was written against (joint row i is coordinate i); 16 leg
+        // groups per side since the peronei split (issue 11 item 2).
         assert_eq!(
             [
                 var::A,
@@ -366,7 +367,7 @@ mod tests {
                 var::BOS,
                 var::N
             ],
-            [21, 51, 57, 81, 93, 95, 101, 104, 112]
+            [21, 53, 59, 83, 95, 97, 103, 106, 114]
         );
         assert_eq!(row::JOINT, 6);
         assert_eq!(
@@ -392,7 +393,8 @@ mod tests {
             "friction pyramid, left, ball medial, face 2"
         );
         assert_eq!(
-            l.variable_name(var::A + 15 + 6).unwrap(),
+            l.variable_name(var::A + crate::curves::N_GROUPS + 6)
+                .unwrap(),
             "leg group activations, left, 7_vasti_l"
         );
         assert_eq!(l.row_name(9).unwrap(), "joint equilibrium, knee_angle_r");

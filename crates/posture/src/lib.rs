@@ -2,7 +2,9 @@
 //! its patient assessment, its NLP and its outputs.
 //!
 //! * [`assessment`]: the patient assessment (JSON contract, validation).
-//! * [`curves`]: smooth maximum-moment curves of the 15 muscle groups per leg.
+//! * [`curves`]: smooth maximum-moment curves of the 16 muscle groups per leg (thesis Table 2.1,
+//!   the peronei as group 16).
+//! * [`grading`]: the plantarflexors' grades on the heel-raise scale.
 //! * [`model`]: the 8-segment, 21-dof model scaled to a subject.
 //! * [`passive`]: passive joint moments inside the range (Riener and Edrich 1999).
 //! * [`layout`]: the NLP's variables and rows as named blocks.
@@ -27,6 +29,7 @@ pub mod assessment;
 pub mod curves;
 mod diagnosis;
 pub mod geometry;
+pub mod grading;
 pub mod layout;
 pub mod limits;
 pub mod model;

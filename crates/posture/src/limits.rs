@@ -88,7 +88,7 @@ enum Param {
 
 const SIDE: [&str; 2] = ["right", "left"];
 
-const FUNCTIONS: [(Function, &str, &str); 10] = [
+const FUNCTIONS: [(Function, &str, &str); 11] = [
     (Function::Dorsiflexion, "dorsiflexion", "dorsiflexor"),
     (Function::Plantarflexion, "plantarflexion", "plantarflexor"),
     (Function::KneeFlexion, "knee_flexion", "knee flexor"),
@@ -107,6 +107,7 @@ const FUNCTIONS: [(Function, &str, &str); 10] = [
         "hip_external_rotation",
         "hip external rotator",
     ),
+    (Function::Eversion, "eversion", "everter"),
 ];
 
 const LEG_COORDS: [LegCoord; 6] = [
@@ -199,6 +200,7 @@ fn strength_field(st: &mut crate::assessment::Strength, f: Function) -> &mut Str
         Function::HipAdduction => &mut st.hip_adduction,
         Function::HipInternalRotation => &mut st.hip_internal_rotation,
         Function::HipExternalRotation => &mut st.hip_external_rotation,
+        Function::Eversion => &mut st.eversion,
     }
 }
 
@@ -227,14 +229,14 @@ fn relaxed(
             *rom_field(rom, c, hi).2 += units;
         }
         Param::Strength(s, f) => {
+            let factor = a.strength.factor(s, f);
             let st = if s == 0 {
                 &mut a.strength.right
             } else {
                 &mut a.strength.left
             };
-            let v = strength_field(st, f);
-            *v = StrengthValue::Percent(Percent {
-                percent: v.factor() * 100.0 + units,
+            *strength_field(st, f) = StrengthValue::Percent(Percent {
+                percent: factor * 100.0 + units,
             });
         }
         Param::OrthosisAngle(s, dir) => {
@@ -372,9 +374,8 @@ pub fn limits(
             }
         }
         // Strength of the functions weaker than normal.
-        let st = [&a.strength.right, &a.strength.left][s];
         for (f, name, words) in FUNCTIONS {
-            let factor = st.get(f).factor();
+            let factor = a.strength.factor(s, f);
             if factor >= 1.0 - 1e-12 {
                 continue;
             }

@@ -18,7 +18,7 @@
 //! strength needs the same activations).
 
 use crate::assessment::{Assessment, Orthosis, reference};
-use crate::curves::{self, GroupCurve, LegCoord};
+use crate::curves::{self, GroupCurve, LegCoord, N_GROUPS};
 use crate::passive;
 use motus_mechanics::{BodyPose, Frame, Joint, M3, V3, forward_kinematics};
 use num_dual::DualNum;
@@ -156,7 +156,7 @@ pub struct Model {
     pub bounds: Bounds,
     /// Strength factor per side and group: the mean over the group's functions, used only to
     /// name very weak groups in diagnoses (see [`Model::curve_strength`] for the capacity).
-    pub strength: [[f64; 15]; 2],
+    pub strength: [[f64; N_GROUPS]; 2],
     /// Strength factor per side and group curve (index into [`Model::curves`]): the strength of
     /// the function the group serves about that coordinate ([`crate::assessment::curve_function`]).
     pub curve_strength: [Vec<f64>; 2],
@@ -362,20 +362,18 @@ impl Model {
             upper[LUMBAR + i] = d(lum[i].1);
         }
 
-        let mut strength = [[0.0; 15]; 2];
-        for g in 0..15 {
-            strength[0][g] = a.strength.right.group_factor(g + 1);
-            strength[1][g] = a.strength.left.group_factor(g + 1);
+        let mut strength = [[0.0; N_GROUPS]; 2];
+        for g in 0..N_GROUPS {
+            strength[0][g] = a.strength.group_factor(0, g + 1);
+            strength[1][g] = a.strength.group_factor(1, g + 1);
         }
         let all = curves::curves();
         // About a coordinate where the group serves one of its functions of Table 2.1, that
         // function's strength; where it acts without serving a listed function (e.g. the
         // external rotators' small abduction moment) the mean over its functions, so that a
         // group paralysed in all its functions produces no moment about any coordinate.
-        let curve_strength = [&a.strength.right, &a.strength.left]
-            .iter()
-            .enumerate()
-            .map(|(s, st)| {
+        let curve_strength = (0..2)
+            .map(|s| {
                 all.iter()
                     .map(|c| {
                         let ankle = all
@@ -384,7 +382,7 @@ impl Model {
                             .map(|o| o.sign());
                         let f = crate::assessment::curve_function(c.coord, c.sign(), ankle);
                         if crate::assessment::group_functions(c.group + 1).contains(&f) {
-                            st.get(f).factor()
+                            a.strength.factor(s, f)
                         } else {
                             strength[s][c.group]
                         }

@@ -7,11 +7,12 @@ use crate::curves::GROUP_KEYS;
 use crate::model::TRUNK_GROUPS;
 use serde::Serialize;
 
-/// Names of the 15 leg groups of thesis Table 2.1, in the order of [`GROUP_KEYS`].
-const LEG_GROUP_LABELS: [&str; 15] = [
+/// Names of the leg groups (thesis Table 2.1 with the peronei as group 16), in the order of
+/// [`GROUP_KEYS`].
+const LEG_GROUP_LABELS: [&str; crate::curves::N_GROUPS] = [
     "Dorsiflexors",
     "Gastrocnemius",
-    "Other plantarflexors (soleus, ...)",
+    "Other plantarflexors (soleus, tibialis posterior, long toe flexors)",
     "Hamstrings",
     "Gluteus maximus 2, 3",
     "Rectus femoris",
@@ -24,6 +25,7 @@ const LEG_GROUP_LABELS: [&str; 15] = [
     "Quadratus femoris, gemelli",
     "Biceps femoris short head",
     "Iliopsoas",
+    "Peronei (peroneus brevis, longus)",
 ];
 
 /// Names of the 6 trunk groups, in the order of [`TRUNK_GROUPS`].

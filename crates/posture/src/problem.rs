@@ -35,7 +35,7 @@
 //! Units inside the NLP: rad, m, forces in body weights, moments in body weight x metre.
 
 use crate::assessment::Orthosis;
-use crate::curves::{GroupCurve, LegCoord};
+use crate::curves::{GroupCurve, LegCoord, N_GROUPS};
 use crate::model::{
     self, AFO_STOP_NM_PER_DEG, AFO_STOP_W_RAD, FRICTION, LUMBAR, Model, TRUNK_GROUPS,
     leg_coordinate, leg_start, lumbar_frame, pelvis_frame, sole_rotation,
@@ -576,7 +576,10 @@ impl Elements for PostureProblem {
             El::Activation(v) => vec![v],
             El::Muscle { s, curve } => {
                 let c = self.curve(curve);
-                let mut v = vec![var::A + 15 * s + c.group, leg_start(s) + c.coord as usize];
+                let mut v = vec![
+                    var::A + N_GROUPS * s + c.group,
+                    leg_start(s) + c.coord as usize,
+                ];
                 if let Some(o) = c.other() {
                     v.push(leg_start(s) + o as usize);
                 }
@@ -638,7 +641,7 @@ impl Elements for PostureProblem {
                     leg_start(s) + LegCoord::Ankle as usize,
                 ];
                 for &c in &self.ankle_curves {
-                    v.push(var::A + 15 * s + self.curve(c).group);
+                    v.push(var::A + N_GROUPS * s + self.curve(c).group);
                 }
                 v.push(var::P + 3 * s + 2);
                 v

@@ -2,7 +2,7 @@
 //! clinical angles, activations, joint moments by source, ground reactions and geometry.
 
 use crate::assessment::Orthosis;
-use crate::curves::{GROUP_KEYS, LegCoord};
+use crate::curves::{GROUP_KEYS, LegCoord, N_GROUPS};
 use crate::geometry::{self, convex_hull, inside_distance, leg_body};
 use crate::model::{COORDINATES, LUMBAR, TRUNK_GROUPS, is_translation, leg_coordinate, leg_start};
 use crate::problem::{PostureProblem, subtalar_orthosis_stiffness, var};
@@ -438,10 +438,10 @@ pub(crate) fn posture_at(p: &PostureProblem, x: &[f64], cost: f64) -> Posture {
 
     let mut activations = BTreeMap::new();
     for s in 0..2 {
-        for g in 0..15 {
+        for g in 0..N_GROUPS {
             activations.insert(
                 format!("{}_{}", GROUP_KEYS[g], SIDE_KEY[s]),
-                x[var::A + 15 * s + g],
+                x[var::A + N_GROUPS * s + g],
             );
         }
     }
@@ -642,7 +642,8 @@ fn joint_moments(p: &PostureProblem, x: &[f64]) -> Vec<(f64, f64, f64)> {
                 .other()
                 .map(|o| x[leg_start(s) + o as usize])
                 .unwrap_or(0.0);
-            out[i - 6].0 += x[var::A + 15 * s + c.group] * m.muscle_capacity(s, ci, x[i], other);
+            out[i - 6].0 +=
+                x[var::A + N_GROUPS * s + c.group] * m.muscle_capacity(s, ci, x[i], other);
         }
         let j = match m.orthoses[s] {
             Orthosis::KneeLock { .. } => leg_coordinate(s, LegCoord::Knee),

@@ -42,11 +42,16 @@ fn run(a: &Assessment, o: &SolveOptions) -> PostureResult {
 /// the limit and the optimum stays on its branch. Not checked here, measured: afo_both_0 (the
 /// cost's minimum over the AFO angle lies near 0-5 deg, so one degree changes the cost 26 % less
 /// than the slope) and afo_both_-10 (relaxing by one degree lets the re-solve leave the branch
-/// for a posture of half the cost).
+/// for a posture of half the cost). Where the one-unit change misses by more than 15 % the
+/// sensitivity must still be the derivative: the central difference of re-solves a quarter unit
+/// either side matches it within 5 % (measured after the peronei split: knee_fc_both_20's right
+/// ankle dorsiflexion limit, one degree relaxed -1.598e-3 against -1.880e-3 predicted, 15.0 %
+/// off because the cost curves; the central difference -1.880e-3); at most two limits may take
+/// this way.
 #[test]
 fn relaxing_a_top_limit_by_one_unit_changes_the_cost_by_its_sensitivity() {
     let o = SolveOptions::default();
-    let mut checked = 0;
+    let (mut checked, mut curved) = (0, 0);
     for name in [
         "knee_fc_both_20",
         "afo_r_-10",
@@ -72,16 +77,33 @@ fn relaxing_a_top_limit_by_one_unit_changes_the_cost_by_its_sensitivity() {
                 "{name}: {} {:?} value {:.1}: predicted {:.3e}, re-solved {:.3e} | {}",
                 l.input, l.relaxation, l.value, l.d_cost_per_unit, change, l.sentence
             );
-            assert!(
-                (change - l.d_cost_per_unit).abs() <= 0.15 * l.d_cost_per_unit.abs(),
-                "{name}: {}: relaxing by one unit changed the cost by {change:.4e}, the \
-                 multipliers predicted {:.4e}",
-                l.input,
-                l.d_cost_per_unit
-            );
+            if (change - l.d_cost_per_unit).abs() > 0.15 * l.d_cost_per_unit.abs() {
+                let at = |units: f64| {
+                    let (a2, o2) = relax(&a, &o, l, units);
+                    let o2 = SolveOptions {
+                        warm_start: r.warm_start(),
+                        ..o2
+                    };
+                    run(&a2, &o2).posture().unwrap().cost
+                };
+                let central = (at(0.25) - at(-0.25)) / 0.5;
+                eprintln!("  one unit off by more than 15 %; central difference {central:.3e}");
+                assert!(
+                    (central - l.d_cost_per_unit).abs() <= 0.05 * l.d_cost_per_unit.abs(),
+                    "{name}: {}: relaxing by one unit changed the cost by {change:.4e}, the \
+                     central difference is {central:.4e}, the multipliers predicted {:.4e}",
+                    l.input,
+                    l.d_cost_per_unit
+                );
+                curved += 1;
+            }
             assert!((l.share_of_cost + l.d_cost_per_unit / p.cost).abs() < 1e-12);
             checked += 1;
         }
     }
     assert!(checked >= 8, "{checked}");
+    assert!(
+        curved <= 2,
+        "{curved} limits off by more than 15 % over one unit"
+    );
 }
