@@ -1,7 +1,10 @@
 //! Posture solve timings (issue 4 item 7). Run: `cargo bench -p motus-posture --bench posture`.
 //! Prints medians; the targets are a single solve from the default start under 20 ms, a
 //! warm-started sweep point under 5 ms and a 16-start multistart under 0.3 s.
-//! `POSTURE_BENCH_REPEATS` sets the number of repetitions (default 5).
+//! `POSTURE_BENCH_REPEATS` sets the number of repetitions (default 5). The "service sweep" lines
+//! repeat the sweep of the service's `study_sweep` bench inside this crate and split a warm
+//! point's time (problem build, starts and SQP, result build), with the solving thread's CPU
+//! time, which other processes on a shared machine inflate far less than the wall time.
 
 use motus_posture::assessment::Orthosis;
 use motus_posture::{Assessment, Control, SolveOptions, solve};
@@ -68,6 +71,7 @@ fn time_split(adult: &Assessment) {
         p: &'a P,
         t: Cell<f64>,
         hess: Cell<f64>,
+        calls: Cell<(usize, usize, usize)>,
     }
     impl<P: Problem> Timed<'_, P> {
         fn time<R>(&self, f: impl FnOnce() -> R) -> R {
@@ -103,6 +107,8 @@ fn time_split(adult: &Assessment) {
             self.p.jacobian_structure()
         }
         fn jacobian_values(&self, x: &[f64], v: &mut [f64]) {
+            let c = self.calls.get();
+            self.calls.set((c.0, c.1, c.2 + 1));
             self.time(|| self.p.jacobian_values(x, v))
         }
         fn hessian_structure(&self) -> Vec<(usize, usize)> {
@@ -112,11 +118,15 @@ fn time_split(adult: &Assessment) {
             let t = Instant::now();
             self.time(|| self.p.hessian_values(x, s, l, v));
             self.hess.set(self.hess.get() + t.elapsed().as_secs_f64());
+            let c = self.calls.get();
+            self.calls.set((c.0 + 1, c.1, c.2));
         }
         fn convexified_hessian_values(&self, x: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> bool {
             let t = Instant::now();
             let r = self.time(|| self.p.convexified_hessian_values(x, s, l, v));
             self.hess.set(self.hess.get() + t.elapsed().as_secs_f64());
+            let c = self.calls.get();
+            self.calls.set((c.0, c.1 + 1, c.2));
             r
         }
     }
@@ -133,17 +143,21 @@ fn time_split(adult: &Assessment) {
         p: &ad,
         t: Cell::new(0.0),
         hess: Cell::new(0.0),
+        calls: Cell::new((0, 0, 0)),
     };
     let t = Instant::now();
     let sol = motus_nlp::sqp::solve(&timed, &start, &motus_nlp::Settings::default(), &mut |_| {});
     let total = t.elapsed().as_secs_f64();
     println!(
-        "time split of one solve ({} iterations, {}): total {:.1} ms, model callbacks {:.1} ms (of which Hessians {:.1} ms), solver {:.1} ms",
+        "time split of one solve ({} iterations, {}): total {:.1} ms, model callbacks {:.1} ms (of which Hessians {:.1} ms: {} exact, {} convexified; {} Jacobians), solver {:.1} ms",
         sol.iterations,
         sol.status.as_str(),
         1e3 * total,
         1e3 * timed.t.get(),
         1e3 * timed.hess.get(),
+        timed.calls.get().0,
+        timed.calls.get().1,
+        timed.calls.get().2,
         1e3 * (total - timed.t.get())
     );
 }
@@ -210,6 +224,8 @@ fn main() {
         median(warm_iterations)
     );
 
+    service_sweep(repeats);
+
     let mut multi = Vec::new();
     let mut r = None;
     for _ in 0..repeats {
@@ -234,4 +250,79 @@ fn main() {
         r.solver.iterations,
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
+}
+
+/// The sweep of the service's `study_sweep` bench without the service: a right rigid AFO from
+/// -10 to +10 deg in 0.5 deg steps, 72 kg, 1.76 m, each point warm-started from the previous
+/// one. Per warm point: the problem build (model, NLP, AD tapes), the rest of the solver time
+/// (starts and SQP; `solver.seconds` covers both), and the result build after it (posture,
+/// limits, optima), with the SQP iterations.
+fn service_sweep(repeats: usize) {
+    use motus_nlp::ad::AutoDiff;
+    use motus_posture::solve::build_problem;
+    let mut subject = Assessment::typical_adult(72.0, 1.76);
+    let mut split = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut iterations = Vec::new();
+    let mut solver_seconds = Vec::new();
+    let mut cpu_seconds = Vec::new();
+    let mut cold = Vec::new();
+    for _ in 0..repeats.clamp(1, 3) {
+        let mut previous = None;
+        for k in 0..=40 {
+            subject.orthoses.right = Orthosis::rigid_afo(-10.0 + 0.5 * k as f64);
+            let options = SolveOptions {
+                warm_start: previous
+                    .as_ref()
+                    .and_then(motus_posture::PostureResult::warm_start),
+                ..SolveOptions::default()
+            };
+            let t = Instant::now();
+            let ad = AutoDiff::new(build_problem(&subject, &options));
+            let build = t.elapsed().as_secs_f64();
+            drop(ad);
+            let (t, cpu) = (Instant::now(), thread_cpu_seconds());
+            let r = solve(&subject, &options, &mut Control::default()).expect("valid");
+            let total = t.elapsed().as_secs_f64();
+            let cpu = thread_cpu_seconds().zip(cpu).map(|(b, a)| b - a);
+            assert!(r.is_success(), "AFO point {k}: {}", r.status);
+            if k == 0 {
+                cold.push(total);
+            } else {
+                split.0.push(build);
+                split.1.push(r.solver.seconds - build);
+                split.2.push(total - r.solver.seconds);
+                split.3.push(total);
+                iterations.push(r.solver.iterations as f64);
+                solver_seconds.push(r.solver.seconds);
+                cpu_seconds.extend(cpu);
+            }
+            previous = Some(r);
+        }
+    }
+    println!(
+        "service sweep (right AFO -10..10 by 0.5, 72 kg): warm point median {:.1} ms = problem build {:.2} + starts and SQP {:.2} + result build {:.2} ms ({} SQP iterations median, {}-{}); solver.seconds median {:.1} ms; cold first point {:.1} ms",
+        1e3 * median(split.3.clone()),
+        1e3 * median(split.0),
+        1e3 * median(split.1.clone()),
+        1e3 * median(split.2),
+        median(iterations.clone()),
+        iterations.iter().cloned().fold(f64::INFINITY, f64::min),
+        iterations.iter().cloned().fold(0.0, f64::max),
+        1e3 * median(solver_seconds),
+        1e3 * median(cold)
+    );
+    if !cpu_seconds.is_empty() {
+        println!(
+            "service sweep, CPU time of the solving thread per warm point (less sensitive to other load than wall time): median {:.2} ms",
+            1e3 * median(cpu_seconds)
+        );
+    }
+}
+
+/// CPU time the calling thread has run (Linux `/proc/thread-self/schedstat`, nanoseconds);
+/// `None` elsewhere. A single-start solve runs on the calling thread.
+fn thread_cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
 }
