@@ -1436,8 +1436,10 @@ fn model_names_are_published_and_not_copied_into_the_browser() {
     assert_eq!(m.status, 200, "{}", m.text);
     let names = m.json()["names"].clone();
     let groups = names["leg_groups"].as_array().unwrap();
-    assert_eq!(groups.len(), 15);
+    // Thesis Table 2.1's 15 leg groups with the peronei as group 16 (issue 11 item 2).
+    assert_eq!(groups.len(), 16);
     assert_eq!(groups[3]["key"], "4_hamstrings");
+    assert_eq!(groups[15]["key"], "16_peronei");
     assert_eq!(s.get("/api/v1/models/nope", t).status, 404);
     let mut copies = Vec::new();
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("static");
