@@ -598,6 +598,44 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_peronei_use_eversion_at_the_subtalar_joint_and_plantarflexion_at_the_ankle() {
+        use crate::assessment::{PlantarflexionScale, StrengthValue};
+        let strength_of = |a: &Assessment, group: usize, coord: LegCoord| {
+            let m = Model::new(a);
+            let ci = m
+                .curves()
+                .iter()
+                .position(|c| c.group == group && c.coord == coord)
+                .expect("curve");
+            (m.curve_strength[0][ci], m.curve_strength[1][ci])
+        };
+        let mut a = Assessment::typical_adult(75.0, 1.78);
+        a.strength.right.eversion = StrengthValue::Grade(0.0);
+        a.strength.left.plantarflexion = StrengthValue::Grade(0.0);
+        let p = curves::PERONEI;
+        // Right: no eversion, normal plantarflexion; left: the reverse.
+        assert_eq!(strength_of(&a, p, LegCoord::Subtalar), (0.0, 1.0));
+        assert_eq!(strength_of(&a, p, LegCoord::Ankle), (1.0, 0.0));
+        // The rest of group 3 inverts: its subtalar strength follows plantarflexion.
+        assert_eq!(strength_of(&a, 2, LegCoord::Subtalar), (1.0, 0.0));
+        // A plantarflexion grade 3 is the heel-raise anchor for every plantarflexor's ankle
+        // curve, and 0.10 on the generic scale.
+        let mut a = Assessment::typical_adult(75.0, 1.78);
+        a.strength.right.plantarflexion = StrengthValue::Grade(3.0);
+        let s3 = crate::grading::grade_3_anchor(25.0);
+        for g in crate::grading::PLANTARFLEXOR_GROUPS {
+            let (r, l) = strength_of(&a, g, LegCoord::Ankle);
+            assert!(
+                (r - s3).abs() < 1e-15 && l == 1.0,
+                "group {}: {r} {l}",
+                g + 1
+            );
+        }
+        a.strength.plantarflexion_grading.scale = PlantarflexionScale::Generic;
+        assert!((strength_of(&a, 1, LegCoord::Ankle).0 - 0.10).abs() < 1e-15);
+    }
+
+    #[test]
     fn generic_adult_has_gait2392_mass_and_height() {
         let m = Model::new(&Assessment::typical_adult(
             reference::MASS_KG,
