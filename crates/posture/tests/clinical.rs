@@ -207,6 +207,41 @@ fn strength_is_taken_per_coordinate_from_the_function_served_there() {
     assert!(seen >= 2);
 }
 
+/// Plantarflexor weakness moves the centre of mass back over the ankles in order of the grade,
+/// and on the heel-raise scale (the default) a grade 3 or 4 is much stronger than on the generic
+/// table, so its posture stands closer to normal (measured: COM 3.3 / 3.9 cm ahead of the ankles
+/// against 2.9 / 3.2 generic, 4.6 at MMT 5 and 2.9 at MMT 0 and 2).
+#[test]
+fn plantarflexor_grades_order_the_posture_and_the_heel_raise_scale_lifts_grades_3_and_4() {
+    use motus_posture::assessment::PlantarflexionScale;
+    let com = |grade: f64, scale: PlantarflexionScale| {
+        let mut a = Assessment::typical_adult(75.0, 1.78);
+        a.strength.right.plantarflexion = StrengthValue::Grade(grade);
+        a.strength.left.plantarflexion = StrengthValue::Grade(grade);
+        a.strength.plantarflexion_grading.scale = scale;
+        com_ahead_of_ankle_cm(&run(&a, &SolveOptions::default()))
+    };
+    let heel: Vec<f64> = [0.0, 2.0, 3.0, 4.0, 5.0]
+        .iter()
+        .map(|&g| com(g, PlantarflexionScale::HeelRaise))
+        .collect();
+    for w in heel.windows(2) {
+        assert!(
+            w[1] >= w[0] - 0.02,
+            "COM ahead of the ankles by grade 0, 2, 3, 4, 5: {heel:?}"
+        );
+    }
+    assert!(heel[4] - heel[0] > 1.0, "{heel:?}");
+    for (k, g) in [(2, 3.0), (3, 4.0)] {
+        let generic = com(g, PlantarflexionScale::Generic);
+        assert!(
+            heel[k] > generic + 0.2,
+            "grade {g}: heel-raise {} against generic {generic}",
+            heel[k]
+        );
+    }
+}
+
 #[test]
 fn the_optional_ankle_stiffness_criterion_holds_at_the_optimum() {
     // Off by default (Loram and Lakie 2002: quiet standing does not meet it); asked for here.
