@@ -169,6 +169,9 @@ fn main() {
         .unwrap_or(5);
     let adult = Assessment::typical_adult(75.0, 1.78);
     derivative_evaluation(&adult);
+    if std::env::var_os("POSTURE_BENCH_ELEMENTS").is_some() {
+        hessian_by_element(&adult);
+    }
     time_split(&adult);
 
     let mut single = Vec::new();
@@ -325,4 +328,97 @@ fn thread_cpu_seconds() -> Option<f64> {
     let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
     Some(ns * 1e-9)
+}
+
+/// The Hessian time of each element of the NLP alone (`POSTURE_BENCH_ELEMENTS=1`): where the
+/// exact Hessian, the largest part of a solve, goes. Prints the most expensive elements, named
+/// by their first variable and row, and the sum over all elements against the whole Hessian.
+fn hessian_by_element(adult: &Assessment) {
+    use motus_nlp::Problem;
+    use motus_nlp::ad::{AutoDiff, Dependence, Elements};
+    use motus_posture::model::Model;
+    use motus_posture::problem::PostureProblem;
+    use num_dual::DualNum;
+    struct One<'a> {
+        p: &'a PostureProblem,
+        e: usize,
+    }
+    impl Elements for One<'_> {
+        fn num_variables(&self) -> usize {
+            self.p.num_variables()
+        }
+        fn num_constraints(&self) -> usize {
+            self.p.num_constraints()
+        }
+        fn variable_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+            self.p.variable_bounds(l, u)
+        }
+        fn constraint_bounds(&self, l: &mut [f64], u: &mut [f64]) {
+            self.p.constraint_bounds(l, u)
+        }
+        fn num_elements(&self) -> usize {
+            1
+        }
+        fn element_variables(&self, _: usize) -> Vec<usize> {
+            self.p.element_variables(self.e)
+        }
+        fn element_constraints(&self, _: usize) -> Vec<usize> {
+            self.p.element_constraints(self.e)
+        }
+        fn eval_element<D: DualNum<Primitive = f64> + Copy>(
+            &self,
+            _: usize,
+            x: &[D],
+            c: &mut [D],
+        ) -> D {
+            self.p.eval_element(self.e, x, c)
+        }
+        fn element_dependence(&self, _: usize) -> Vec<Dependence> {
+            self.p.element_dependence(self.e)
+        }
+    }
+    let p = PostureProblem::new(
+        Model::new(adult),
+        &SolveOptions::default().problem_settings(),
+    );
+    let x = p.default_start();
+    let lambda = vec![0.1; p.num_constraints()];
+    let layout = motus_posture::layout::layout();
+    let time_hessian = |ad: &dyn Problem| {
+        let mut h = vec![0.0; ad.hessian_structure().len()];
+        let mut x = x.clone();
+        let mut t = Vec::new();
+        for k in 0..20 {
+            x[0] += 1e-9 * (k as f64 + 1.0);
+            let t0 = Instant::now();
+            ad.hessian_values(&x, 1.0, &lambda, &mut h);
+            t.push(t0.elapsed().as_secs_f64());
+        }
+        median(t)
+    };
+    let mut rows: Vec<(f64, String)> = (0..p.num_elements())
+        .map(|e| {
+            let ad = AutoDiff::new(One { p: &p, e });
+            let vars = p.element_variables(e);
+            let cons = p.element_constraints(e);
+            let name = format!(
+                "{} vars from {:?}, rows from {:?}",
+                vars.len(),
+                layout.variable_name(vars[0]).unwrap_or_default(),
+                cons.first().and_then(|&r| layout.row_name(r))
+            );
+            (time_hessian(&ad), name)
+        })
+        .collect();
+    let total: f64 = rows.iter().map(|r| r.0).sum();
+    let whole = time_hessian(&AutoDiff::new(p));
+    rows.sort_by(|a, b| b.0.total_cmp(&a.0));
+    println!(
+        "Hessian by element: sum over the elements alone {:.3} ms, whole Hessian {:.3} ms; the most expensive:",
+        1e3 * total,
+        1e3 * whole
+    );
+    for (t, name) in rows.iter().take(12) {
+        println!("  {:.4} ms ({:4.1} %)  {name}", 1e3 * t, 100.0 * t / total);
+    }
 }
