@@ -269,7 +269,13 @@ impl PostureProblem {
             if settings.shear_weight > 0.0 {
                 els.push(El::Shear(s));
             }
-            els.push(El::Stability(s));
+            // The stability row is a constraint only with the criterion on; off (ratio 0) the row
+            // is left free and its elements out, which saves their Hessian passes (5 % of the
+            // exact Hessian, measured: the AD evaluates an element whose multipliers are zero
+            // as long as the objective weight is not).
+            if settings.stability_ratio > 0.0 {
+                els.push(El::Stability(s));
+            }
             if let Orthosis::RigidAfo { .. } = model.orthoses[s] {
                 els.push(El::SubtalarOrthosis(s));
             }
@@ -564,7 +570,11 @@ impl Elements for PostureProblem {
             lower[row::GAUGE + 2] = sum;
             upper[row::GAUGE + 2] = sum;
         }
-        lower[row::STABILITY] = 0.0;
+        lower[row::STABILITY] = if self.settings.stability_ratio > 0.0 {
+            0.0
+        } else {
+            f64::NEG_INFINITY
+        };
         upper[row::STABILITY] = f64::INFINITY;
     }
     fn num_elements(&self) -> usize {

@@ -438,6 +438,15 @@ fn kkt_conditions_hold_at_the_optimum() {
         if gl[i] == gu[i] {
             continue;
         }
+        if gl[i] == f64::NEG_INFINITY && gu[i] == f64::INFINITY {
+            // A free row (the stability row with the criterion off) constrains nothing.
+            assert!(
+                lambda[i].abs() <= 1e-12 * zmax,
+                "free row {i}: multiplier {}",
+                lambda[i]
+            );
+            continue;
+        }
         let slack = (g[i] - gl[i]).min(gu[i] - g[i]);
         assert!(
             (lambda[i] * slack).abs() < 1e-7 * zmax,
