@@ -18,7 +18,7 @@
 //! strength needs the same activations).
 
 use crate::assessment::{Assessment, Orthosis, reference};
-use crate::curves::{self, GroupCurve, LegCoord};
+use crate::curves::{self, GroupCurve, LegCoord, N_GROUPS};
 use crate::passive;
 use motus_mechanics::{BodyPose, Frame, Joint, M3, V3, forward_kinematics};
 use num_dual::DualNum;
@@ -156,7 +156,7 @@ pub struct Model {
     pub bounds: Bounds,
     /// Strength factor per side and group: the mean over the group's functions, used only to
     /// name very weak groups in diagnoses (see [`Model::curve_strength`] for the capacity).
-    pub strength: [[f64; 15]; 2],
+    pub strength: [[f64; N_GROUPS]; 2],
     /// Strength factor per side and group curve (index into [`Model::curves`]): the strength of
     /// the function the group serves about that coordinate ([`crate::assessment::curve_function`]).
     pub curve_strength: [Vec<f64>; 2],
@@ -362,20 +362,18 @@ impl Model {
             upper[LUMBAR + i] = d(lum[i].1);
         }
 
-        let mut strength = [[0.0; 15]; 2];
-        for g in 0..15 {
-            strength[0][g] = a.strength.right.group_factor(g + 1);
-            strength[1][g] = a.strength.left.group_factor(g + 1);
+        let mut strength = [[0.0; N_GROUPS]; 2];
+        for g in 0..N_GROUPS {
+            strength[0][g] = a.strength.group_factor(0, g + 1);
+            strength[1][g] = a.strength.group_factor(1, g + 1);
         }
         let all = curves::curves();
         // About a coordinate where the group serves one of its functions of Table 2.1, that
         // function's strength; where it acts without serving a listed function (e.g. the
         // external rotators' small abduction moment) the mean over its functions, so that a
         // group paralysed in all its functions produces no moment about any coordinate.
-        let curve_strength = [&a.strength.right, &a.strength.left]
-            .iter()
-            .enumerate()
-            .map(|(s, st)| {
+        let curve_strength = (0..2)
+            .map(|s| {
                 all.iter()
                     .map(|c| {
                         let ankle = all
@@ -384,7 +382,7 @@ impl Model {
                             .map(|o| o.sign());
                         let f = crate::assessment::curve_function(c.coord, c.sign(), ankle);
                         if crate::assessment::group_functions(c.group + 1).contains(&f) {
-                            st.get(f).factor()
+                            a.strength.factor(s, f)
                         } else {
                             strength[s][c.group]
                         }
@@ -598,6 +596,44 @@ pub fn leg_coordinate(s: usize, c: LegCoord) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_peronei_use_eversion_at_the_subtalar_joint_and_plantarflexion_at_the_ankle() {
+        use crate::assessment::{PlantarflexionScale, StrengthValue};
+        let strength_of = |a: &Assessment, group: usize, coord: LegCoord| {
+            let m = Model::new(a);
+            let ci = m
+                .curves()
+                .iter()
+                .position(|c| c.group == group && c.coord == coord)
+                .expect("curve");
+            (m.curve_strength[0][ci], m.curve_strength[1][ci])
+        };
+        let mut a = Assessment::typical_adult(75.0, 1.78);
+        a.strength.right.eversion = StrengthValue::Grade(0.0);
+        a.strength.left.plantarflexion = StrengthValue::Grade(0.0);
+        let p = curves::PERONEI;
+        // Right: no eversion, normal plantarflexion; left: the reverse.
+        assert_eq!(strength_of(&a, p, LegCoord::Subtalar), (0.0, 1.0));
+        assert_eq!(strength_of(&a, p, LegCoord::Ankle), (1.0, 0.0));
+        // The rest of group 3 inverts: its subtalar strength follows plantarflexion.
+        assert_eq!(strength_of(&a, 2, LegCoord::Subtalar), (1.0, 0.0));
+        // A plantarflexion grade 3 is the heel-raise anchor for every plantarflexor's ankle
+        // curve, and 0.10 on the generic scale.
+        let mut a = Assessment::typical_adult(75.0, 1.78);
+        a.strength.right.plantarflexion = StrengthValue::Grade(3.0);
+        let s3 = crate::grading::grade_3_anchor(25.0);
+        for g in crate::grading::PLANTARFLEXOR_GROUPS {
+            let (r, l) = strength_of(&a, g, LegCoord::Ankle);
+            assert!(
+                (r - s3).abs() < 1e-15 && l == 1.0,
+                "group {}: {r} {l}",
+                g + 1
+            );
+        }
+        a.strength.plantarflexion_grading.scale = PlantarflexionScale::Generic;
+        assert!((strength_of(&a, 1, LegCoord::Ankle).0 - 0.10).abs() < 1e-15);
+    }
 
     #[test]
     fn generic_adult_has_gait2392_mass_and_height() {

@@ -35,7 +35,7 @@
 //! Units inside the NLP: rad, m, forces in body weights, moments in body weight x metre.
 
 use crate::assessment::Orthosis;
-use crate::curves::{GroupCurve, LegCoord};
+use crate::curves::{GroupCurve, LegCoord, N_GROUPS};
 use crate::model::{
     self, AFO_STOP_NM_PER_DEG, AFO_STOP_W_RAD, FRICTION, LUMBAR, Model, TRUNK_GROUPS,
     leg_coordinate, leg_start, lumbar_frame, pelvis_frame, sole_rotation,
@@ -269,7 +269,13 @@ impl PostureProblem {
             if settings.shear_weight > 0.0 {
                 els.push(El::Shear(s));
             }
-            els.push(El::Stability(s));
+            // The stability row is a constraint only with the criterion on; off (ratio 0) the row
+            // is left free and its elements out, which saves their Hessian passes (5 % of the
+            // exact Hessian, measured: the AD evaluates an element whose multipliers are zero
+            // as long as the objective weight is not).
+            if settings.stability_ratio > 0.0 {
+                els.push(El::Stability(s));
+            }
             if let Orthosis::RigidAfo { .. } = model.orthoses[s] {
                 els.push(El::SubtalarOrthosis(s));
             }
@@ -564,7 +570,11 @@ impl Elements for PostureProblem {
             lower[row::GAUGE + 2] = sum;
             upper[row::GAUGE + 2] = sum;
         }
-        lower[row::STABILITY] = 0.0;
+        lower[row::STABILITY] = if self.settings.stability_ratio > 0.0 {
+            0.0
+        } else {
+            f64::NEG_INFINITY
+        };
         upper[row::STABILITY] = f64::INFINITY;
     }
     fn num_elements(&self) -> usize {
@@ -576,7 +586,10 @@ impl Elements for PostureProblem {
             El::Activation(v) => vec![v],
             El::Muscle { s, curve } => {
                 let c = self.curve(curve);
-                let mut v = vec![var::A + 15 * s + c.group, leg_start(s) + c.coord as usize];
+                let mut v = vec![
+                    var::A + N_GROUPS * s + c.group,
+                    leg_start(s) + c.coord as usize,
+                ];
                 if let Some(o) = c.other() {
                     v.push(leg_start(s) + o as usize);
                 }
@@ -638,7 +651,7 @@ impl Elements for PostureProblem {
                     leg_start(s) + LegCoord::Ankle as usize,
                 ];
                 for &c in &self.ankle_curves {
-                    v.push(var::A + 15 * s + self.curve(c).group);
+                    v.push(var::A + N_GROUPS * s + self.curve(c).group);
                 }
                 v.push(var::P + 3 * s + 2);
                 v
