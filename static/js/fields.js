@@ -33,6 +33,7 @@ export const ANTHROPOMETRY = [
 export const STRENGTH_FUNCTIONS = [
   ["dorsiflexion", "Ankle dorsiflexion"],
   ["plantarflexion", "Ankle plantarflexion"],
+  ["eversion", "Subtalar eversion"],
   ["knee_flexion", "Knee flexion"],
   ["knee_extension", "Knee extension"],
   ["hip_flexion", "Hip flexion"],

@@ -206,7 +206,7 @@ impl StrengthSides {
 #[serde(rename_all = "snake_case")]
 pub enum PlantarflexionScale {
     /// Daniels and Worthingham's standing heel raises (Hislop, Avers and Brown 2014): grade 3 =
-    /// one full single-limb heel raise ([`crate::grading`]).
+    /// one full single-limb heel raise (the moment it needs sets grade 3).
     #[default]
     HeelRaise,
     /// The generic table of the other functions (grade 3 = against gravity only, 10 %).
@@ -220,7 +220,7 @@ pub struct PlantarflexionGrading {
     /// `heel_raise` (default) or `generic`.
     pub scale: PlantarflexionScale,
     /// Ankle plantarflexion at the top of a full heel raise, deg, 10 to 40, default 25 (the
-    /// grading text says "full range"; our choice, see [`crate::grading`]).
+    /// grading text says "full range"; the 25 deg are our choice: README, posture model).
     pub full_raise_plantarflexion_deg: f64,
 }
 
