@@ -1,9 +1,10 @@
 //! Solves a large collocation problem:
-//! `cargo run -p motus-nlp --release --example cartpole -- 10000 [max_iterations] [v] [chain]`
-//! (the cart-pole, or with `chain` the four-link chain swing-up with free final time).
+//! `cargo run -p motus-nlp --example cartpole -- 10000 [max_iterations] [v] [chain] [l1]`
+//! (the cart-pole, or with `chain` the four-link chain swing-up with free final time; with
+//! `l1` the l1 merit line search instead of the filter).
 use motus_nlp::ad::AutoDiff;
 use motus_nlp::problems::{chain::Chain, collocation::CartPole};
-use motus_nlp::{Problem, Settings, Solution, Start, sqp};
+use motus_nlp::{Globalization, Problem, Settings, Solution, Start, sqp};
 
 fn run<P: Problem>(problem: &P, x0: Vec<f64>, settings: &Settings) -> Solution {
     let start = Start {
@@ -20,6 +21,11 @@ fn main() {
     let settings = Settings {
         verbose: args.iter().any(|a| a == "v"),
         max_iterations,
+        globalization: if args.iter().any(|a| a == "l1") {
+            Globalization::L1Merit
+        } else {
+            Globalization::Filter
+        },
         ..Default::default()
     };
     let t = std::time::Instant::now();

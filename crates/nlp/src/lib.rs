@@ -18,7 +18,8 @@
 //! inertia-corrected where needed, primal-dual active-set updates) whenever they pass the
 //! optimality checks of the full QP, otherwise the QP by Clarabel with a per-element
 //! |eigenvalue|-convexified Hessian (or damped BFGS); elastic mode with penalty steering for
-//! inconsistent linearizations; l1 merit line search with second-order corrections.
+//! inconsistent linearizations; filter line search (or the l1 merit) with second-order
+//! corrections.
 
 // Index loops mirror the formulas (rows i, columns j) and `!(a > b)` rejects NaN on purpose.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
@@ -32,7 +33,7 @@ pub mod solution;
 pub mod sqp;
 
 pub use problem::Problem;
-pub use settings::{HessianMode, Settings, Start};
+pub use settings::{Globalization, HessianMode, Settings, Start};
 pub use solution::{
     Iteration, KktResiduals, SecondOrder, Solution, Status, Timing, Violation, ViolationKind,
 };

@@ -12,6 +12,18 @@ pub enum HessianMode {
     DampedBfgs,
 }
 
+/// How the line search decides whether a trial point is better than the current one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Globalization {
+    /// Filter line search with second-order corrections (Fletcher & Leyffer 2002; Wächter &
+    /// Biegler 2006), see `sqp::filter`: no penalty weight; converges on the collocation NLPs
+    /// where the l1 merit crawled (the chain swing-up).
+    Filter,
+    /// Backtracking Armijo search on the exact l1 merit `f + nu ||viol||_1` with a
+    /// non-decreasing penalty (Nocedal & Wright 2006, Algorithm 18.3), see `sqp::merit`.
+    L1Merit,
+}
+
 /// Settings of the SQP solver.
 #[derive(Debug, Clone)]
 pub struct Settings {
@@ -37,6 +49,8 @@ pub struct Settings {
     /// (at most 5 times). Off: the check still runs and is reported in
     /// `Solution::second_order`, but the solve ends at the saddle point.
     pub negative_curvature_steps: bool,
+    /// Step acceptance of the line search.
+    pub globalization: Globalization,
 }
 
 impl Default for Settings {
@@ -52,6 +66,7 @@ impl Default for Settings {
             verbose: false,
             newton_steps: true,
             negative_curvature_steps: true,
+            globalization: Globalization::Filter,
         }
     }
 }

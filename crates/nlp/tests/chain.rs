@@ -53,3 +53,59 @@ fn equations_of_motion_satisfy_the_power_balance() {
         }
     }
 }
+
+/// The swing-up at 1,009 variables (63 nodes, above the solver's large-problem threshold, so
+/// the trust radius of EQP steps is in play) converges to the KKT tolerance with the filter
+/// line search (measured: 56 iterations), and the solution is a local minimum: the KKT
+/// conditions recomputed here from the problem's own derivatives, the second-order check
+/// passed, the boundary states met. The l1 merit, the solver's line search before the filter,
+/// crawls on the same problem (measured: dual residual 5e-2 after 300 iterations; issue 12
+/// note): this test fails if the default step acceptance regresses to it.
+#[test]
+fn the_filter_line_search_converges_on_the_chain_where_the_l1_merit_crawls() {
+    use motus_nlp::ad::AutoDiff;
+    use motus_nlp::{Globalization, Settings, Start, Status, sqp};
+    let chain = Chain::new(4, 63);
+    let start = Start {
+        x: chain.initial_guess(),
+        ..Default::default()
+    };
+    let (links, nodes) = (chain.links, chain.nodes);
+    let problem = AutoDiff::new(chain.clone());
+    let solve = |globalization: Option<Globalization>| {
+        let mut settings = Settings {
+            max_iterations: 120,
+            ..Default::default()
+        };
+        if let Some(g) = globalization {
+            settings.globalization = g;
+        }
+        sqp::solve(&problem, &start, &settings, &mut |_| {})
+    };
+    // The default settings: the filter.
+    let sol = solve(None);
+    assert_eq!(sol.status, Status::Optimal, "{}", sol.message);
+    let (pr, du, co) = common::kkt(
+        &problem,
+        &sol.x,
+        &sol.constraint_multipliers,
+        &sol.bound_multipliers,
+    );
+    assert!(
+        pr < 1e-7 && du < 1e-7 && co < 1e-7,
+        "kkt ({pr:e}, {du:e}, {co:e})"
+    );
+    assert_eq!(sol.second_order.positive_semidefinite, Some(true));
+    let last = nodes - 1;
+    for j in 0..links {
+        assert!((sol.x[chain.index(last, j)] - std::f64::consts::PI).abs() < 1e-9);
+        assert!(sol.x[chain.index(last, j) + links].abs() < 1e-9);
+    }
+    let l1 = solve(Some(Globalization::L1Merit));
+    assert_ne!(
+        l1.status,
+        Status::Optimal,
+        "the l1 merit converged as well ({} iterations): the filter is no longer needed here",
+        l1.iterations
+    );
+}

@@ -2,11 +2,12 @@
 //!
 //! Modules follow the structure of Clarabel.rs: problem data and scaling ([`data`]), QP
 //! construction and solution ([`qp`]), the QP Hessian ([`hessian`]), globalization
-//! ([`merit`]), KKT residuals ([`residuals`]), the second-order check at the end
+//! ([`filter`] by default, [`merit`]), KKT residuals ([`residuals`]), the second-order check at the end
 //! ([`second_order`]) and the loop that reads like the algorithm
 //! ([`solver`]).
 
 pub mod data;
+pub mod filter;
 pub mod hessian;
 pub mod merit;
 pub mod newton;

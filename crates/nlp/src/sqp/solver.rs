@@ -10,9 +10,13 @@
 //!                      working-set updates until multipliers and constraints check out)
 //!                  or QP(x, convexified H) by Clarabel               (see `qp`, `hessian`)
 //!                  or, if that is inconsistent, the elastic QP with penalty steering
-//!     nu <- max(nu, 1.1 ||lambda_qp||)                 (l1 merit penalty, see `merit`)
-//!     alpha <- backtracking Armijo search on phi = f + nu ||viol||_1,
-//!              trying up to three second-order corrections if the full step is rejected
+//!     alpha <- backtracking filter line search on (theta, f) = (||viol||_1, f)  (see `filter`):
+//!              accept if the switching condition holds and f has Armijo decrease, or theta
+//!              or f falls by a margin and the pair is not dominated by the filter;
+//!              up to four second-order corrections if the full step raised theta;
+//!              a QP step refused down to alpha_min: x enters the filter, l1 merit search
+//!              (Settings::globalization = L1Merit: only the Armijo search on
+//!               phi = f + nu ||viol||_1, nu <- max(nu, 1.1 ||lambda_qp||), see `merit`)
 //!     x <- x + alpha d;  lambda <- lambda + alpha (lambda_qp - lambda)
 //! ```
 //!
@@ -22,6 +26,7 @@
 use std::time::Instant;
 
 use super::data::{Point, ScaledProblem, is_finite_bound};
+use super::filter::{self, Acceptance, Filter};
 use super::hessian::{HessianState, MAX_BFGS_VARIABLES};
 use super::merit::{ARMIJO, directional_derivative, merit, update_penalty};
 use super::newton::{
@@ -32,7 +37,7 @@ use super::qp::{QpBuilder, QpInput, QpOutput, QpStatus};
 use super::residuals::{kkt, worst_violations};
 use super::second_order;
 use crate::problem::Problem;
-use crate::settings::{HessianMode, Settings, Start};
+use crate::settings::{Globalization, HessianMode, Settings, Start};
 use crate::solution::{Iteration, KktResiduals, SecondOrder, Solution, Status, Timing};
 
 /// Invalid input to [`solve`]: names the field and the limit it breaks.
@@ -173,6 +178,12 @@ const MAX_EQP_SHIFT: f64 = 1e-2;
 /// iterations). Only on large problems (`LARGE_PROBLEM`): on HS 106 the radius and the larger
 /// shifts it allows made 86 iterations of 23.
 const MAX_RADIUS_SHIFT: f64 = 1e2;
+
+/// Scaled l1 violation above which a full EQP step that raised the violation does not grow
+/// the trust radius (filter only, see `Sqp::run`). Chosen on the 5k chain swing-up: 413
+/// iterations to the tolerance with 1e-3; with the filter's `theta_min` instead (1e-4 of the
+/// start's violation, larger) not converged in 600; with no such rule 595.
+const RADIUS_VIOLATION: f64 = 1e-3;
 
 /// Smallest initial elastic penalty (the steering rule raises it when needed). A large initial
 /// weight (100 x the gradient norm, like SNOPT's default) was tried: it turns the first elastic
@@ -327,6 +338,10 @@ struct Sqp<'s, 'p, P: Problem + ?Sized> {
     eqp_steps: usize,
     factorizations: usize,
     second_order: SecondOrder,
+    /// The filter of the filter line search (see [`filter`]).
+    filter: Filter,
+    /// QP steps the filter refused and the l1 merit searched (see [`Sqp::line_search`]).
+    filter_fallbacks: usize,
     verbose: bool,
 }
 
@@ -357,6 +372,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             None => vec![0.0; sp.n],
         };
         let nu = update_penalty(1.0, inf_norm(&lambda));
+        let filter = Filter::new(sp.violation_l1(&point.g));
         Sqp {
             sp,
             point,
@@ -387,6 +403,8 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             eqp_steps: 0,
             factorizations,
             second_order: SecondOrder::default(),
+            filter,
+            filter_fallbacks: 0,
             verbose: settings.verbose,
         }
     }
@@ -492,11 +510,17 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             stalls = 0;
             let was_newton = self.eqp.is_some();
             // The trust radius is kept on large problems only (see `MAX_RADIUS_SHIFT`).
-            let shifted =
-                sp.n >= LARGE_PROBLEM && matches!(self.eqp, Some((_, delta)) if delta > 0.0);
+            let filter = settings.globalization == Globalization::Filter;
+            let shifted = self.radius_applies()
+                && matches!(self.eqp, Some((_, delta)) if delta > 0.0 || filter);
             let accepted = self.line_search(settings, &step, theta, time_left);
             if shifted {
+                // With the filter, a full step that raised the violation above both its old
+                // value and `RADIUS_VIOLATION` was accepted for its objective decrease, but the
+                // linearization was poor over that length: the radius stays.
+                let raised = filter && sp.violation_l1(&self.point.g) > theta.max(RADIUS_VIOLATION);
                 self.eqp_radius = match accepted {
+                    Some(1.0) if raised => d_norm,
                     Some(1.0) => (2.0 * self.eqp_radius).max(2.0 * d_norm),
                     Some(alpha) => alpha.max(0.25) * d_norm,
                     None => 0.25 * d_norm,
@@ -645,7 +669,8 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             self.eqp_seconds += t.elapsed().as_secs_f64();
             match outcome {
                 Eqp::Step(step)
-                    if delta > 0.0
+                    if (delta > 0.0 || settings.globalization == Globalization::Filter)
+                        && self.radius_applies()
                         && inf_norm(&step.d) > self.eqp_radius
                         && delta < MAX_RADIUS_SHIFT * diag_scale =>
                 {
@@ -656,7 +681,15 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                             self.eqp_radius
                         );
                     }
-                    delta *= 4.0;
+                    delta = if delta == 0.0 {
+                        if self.last_delta > 0.0 {
+                            self.last_delta / 3.0
+                        } else {
+                            1e-4 * diag_scale
+                        }
+                    } else {
+                        delta * 4.0
+                    };
                 }
                 Eqp::Step(step) => {
                     self.elastic = false;
@@ -720,6 +753,16 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             eprintln!("     eqp gave up after {solves} solves (delta {delta:.1e})");
         }
         None
+    }
+
+    /// Whether EQP steps are kept within [`Sqp::eqp_radius`]: on large problems only (see
+    /// [`MAX_RADIUS_SHIFT`]); with the filter also exact Newton steps, which near the chain
+    /// swing-up's minima are 0.6-700 long along nearly flat directions of the reduced Hessian
+    /// (smallest eigenvalues ~1e-7) and then were refused or cut to 1/16 at every other
+    /// iteration, each time followed by a Clarabel QP (5k chain: 567 iterations and 173 QPs
+    /// without this, 413 and 26 with it and the radius rule of `run`).
+    fn radius_applies(&self) -> bool {
+        self.sp.n >= LARGE_PROBLEM
     }
 
     fn eqp_output(&mut self, step: NewtonStep) -> QpOutput {
@@ -962,9 +1005,193 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         out
     }
 
-    /// Backtracking Armijo search on the l1 merit function with one second-order correction.
-    /// Returns the accepted step length, or `None` if no acceptable step was found.
+    /// The line search of [`Settings::globalization`]: the filter (see [`filter`]) or the l1
+    /// merit (see [`super::merit`]). Returns the accepted step length, or `None` if no
+    /// acceptable step was found.
+    ///
+    /// A QP step that the filter refuses down to its smallest step length is searched again
+    /// on the l1 merit, after the current point has entered the filter (so the iterates cannot
+    /// return to it): the simple stand-in for IPOPT's feasibility restoration phase (Wächter &
+    /// Biegler 2006, sect. 3.3) that this solver uses. An EQP step the filter refuses is not
+    /// searched again: the next iteration solves the QP instead.
     fn line_search(
+        &mut self,
+        settings: &Settings,
+        step: &QpOutput,
+        theta: f64,
+        time_left: f64,
+    ) -> Option<f64> {
+        match settings.globalization {
+            Globalization::L1Merit => self.merit_search(settings, step, theta, time_left),
+            Globalization::Filter => {
+                let accepted = self.filter_search(settings, step, theta, time_left);
+                if accepted.is_some() || self.eqp.is_some() {
+                    return accepted;
+                }
+                if self.verbose {
+                    eprintln!("     filter refused the QP step: l1 merit search");
+                }
+                self.filter.augment(theta, self.point.f);
+                self.filter_fallbacks += 1;
+                self.merit_search(settings, step, theta, time_left)
+            }
+        }
+    }
+
+    /// Whether the step of this iteration may try second-order corrections. On large
+    /// problems, only steps that satisfy the linearization (the Maratos effect they repair):
+    /// an elastic step leaves part of the violation by design, and its correction is a whole
+    /// further QP (25 interior-point iterations on the cart-pole's first step) that was not
+    /// kept.
+    fn corrections_allowed(&self) -> bool {
+        !(self.elastic && self.sp.n >= LARGE_PROBLEM)
+    }
+
+    /// One second-order correction (N&W eq. 18.51; accumulated as in IPOPT, Wächter & Biegler
+    /// 2006, sect. 2.4): the subproblem re-solved with the constraints linearized around the
+    /// values `base_g` at the trial point `x + base`, `g <- g(x + base) - J base`.
+    fn correction(
+        &mut self,
+        base: &[f64],
+        base_g: &[f64],
+        settings: &Settings,
+        time_left: f64,
+    ) -> Option<QpOutput> {
+        let sp = self.sp;
+        let mut jd = vec![0.0; sp.m];
+        sp.jac_mul(&self.point.jac, base, &mut jd);
+        let shifted: Vec<f64> = (0..sp.m).map(|i| base_g[i] - jd[i]).collect();
+        let soc = match self.eqp {
+            Some(_) => self.eqp_correction(&shifted),
+            None => {
+                let prox = PROX + self.hessian.extra_diagonal;
+                let tol = self.qp_tolerance(settings);
+                let rho = if self.elastic { Some(self.rho) } else { None };
+                Some(self.solve_qp(&shifted, prox, tol, time_left, rho, false))
+            }
+        };
+        soc.filter(|s| s.status == QpStatus::Solved)
+    }
+
+    fn old_lagrangian_gradient(&self, settings: &Settings, step: &QpOutput) -> Option<Vec<f64>> {
+        (settings.hessian == HessianMode::DampedBfgs)
+            .then(|| self.lagrangian_gradient(&step.lambda, &step.z))
+    }
+
+    fn log_step(&self, step: &QpOutput, measure: &str) {
+        if self.verbose {
+            eprintln!(
+                "     step: {} |d|={:.2e} {measure}",
+                match self.eqp {
+                    Some((_, 0.0)) => "newton".to_string(),
+                    Some((_, d)) => format!("eqp(delta={d:.1e})"),
+                    None => "qp".to_string(),
+                },
+                inf_norm(&step.d),
+            );
+        }
+    }
+
+    /// A step at the level of rounding errors cannot show decrease; take it with its
+    /// multipliers and let the KKT test judge the point.
+    fn accept_negligible(
+        &mut self,
+        step: &QpOutput,
+        old_grad_lag: Option<Vec<f64>>,
+        x: &[f64],
+    ) -> Option<f64> {
+        if inf_norm(&step.d) > 1e-9 * (1.0 + inf_norm(x)) {
+            return None;
+        }
+        let sp = self.sp;
+        let mut t = sp.new_point(x.iter().zip(&step.d).map(|(a, b)| a + b).collect());
+        sp.eval_values(&mut t);
+        self.accept(t, step, 1.0, old_grad_lag, x);
+        Some(1.0)
+    }
+
+    /// Backtracking filter line search (see [`filter`]; Wächter & Biegler 2006, Algorithm A,
+    /// steps A-5 to A-9): the full step, then up to [`filter::MAX_SOC`] second-order
+    /// corrections if it increased the violation, then halving down to the smallest step
+    /// length of the filter.
+    fn filter_search(
+        &mut self,
+        settings: &Settings,
+        step: &QpOutput,
+        theta: f64,
+        time_left: f64,
+    ) -> Option<f64> {
+        let sp = self.sp;
+        let x = self.point.x.clone();
+        let f0 = self.point.f;
+        let grad_d = dot(&self.point.grad, &step.d);
+        let alpha_min = self.filter.min_step(grad_d, theta);
+        self.log_step(
+            step,
+            &format!(
+                "g'd={grad_d:.2e} theta={theta:.2e} filter={} alpha_min={alpha_min:.1e}",
+                self.filter.len()
+            ),
+        );
+        let old_grad_lag = self.old_lagrangian_gradient(settings, step);
+        let mut trial = sp.new_point(x.clone());
+        let mut alpha = 1.0;
+        loop {
+            for j in 0..sp.n {
+                trial.x[j] = x[j] + alpha * step.d[j];
+            }
+            sp.eval_values(&mut trial);
+            let (theta_t, f_t) = (sp.violation_l1(&trial.g), trial.f);
+            if let Some(how) = self.filter.test(theta, f0, grad_d, alpha, theta_t, f_t) {
+                if how == Acceptance::Violation {
+                    self.filter.augment(theta, f0);
+                }
+                self.accept(trial, step, alpha, old_grad_lag, &x);
+                return Some(alpha);
+            }
+            if alpha == 1.0 && theta_t >= theta && f_t.is_finite() && self.corrections_allowed() {
+                let mut base = step.d.clone();
+                let mut base_g = trial.g.clone();
+                let mut theta_prev = theta_t;
+                for _ in 0..filter::MAX_SOC {
+                    let Some(soc) = self.correction(&base, &base_g, settings, time_left) else {
+                        break;
+                    };
+                    let mut t2 = sp.new_point(x.iter().zip(&soc.d).map(|(a, b)| a + b).collect());
+                    sp.eval_values(&mut t2);
+                    let theta2 = sp.violation_l1(&t2.g);
+                    if self.verbose {
+                        eprintln!(
+                            "     soc: theta {theta:.3e} -> {theta_t:.3e} (x+d) -> {theta2:.3e}, f {f0:.6e} -> {f_t:.6e} -> {:.6e}",
+                            t2.f
+                        );
+                    }
+                    if let Some(how) = self.filter.test(theta, f0, grad_d, 1.0, theta2, t2.f) {
+                        if how == Acceptance::Violation {
+                            self.filter.augment(theta, f0);
+                        }
+                        self.accept(t2, &soc, 1.0, old_grad_lag, &x);
+                        return Some(1.0);
+                    }
+                    if !(theta2 <= filter::KAPPA_SOC * theta_prev) {
+                        break;
+                    }
+                    theta_prev = theta2;
+                    base = soc.d;
+                    base_g = t2.g;
+                }
+            }
+            alpha *= 0.5;
+            if alpha < alpha_min || alpha * inf_norm(&step.d) < 1e-16 * (1.0 + inf_norm(&x)) {
+                break;
+            }
+        }
+        self.accept_negligible(step, old_grad_lag, &x)
+    }
+
+    /// Backtracking Armijo search on the l1 merit function with up to three second-order
+    /// corrections of the full step.
+    fn merit_search(
         &mut self,
         settings: &Settings,
         step: &QpOutput,
@@ -976,31 +1203,16 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         let x = self.point.x.clone();
         let theta_lin = linearized_violation(sp, &self.point.g, &self.point.jac, &step.d);
         let dd = directional_derivative(dot(&self.point.grad, &step.d), nu, theta, theta_lin);
-        if settings.verbose {
-            eprintln!(
-                "     step: {} |d|={:.2e} D={:.2e} theta={:.2e} theta_lin={:.2e} nu={:.1e}",
-                match self.eqp {
-                    Some((_, 0.0)) => "newton".to_string(),
-                    Some((_, d)) => format!("eqp(delta={d:.1e})"),
-                    None => "qp".to_string(),
-                },
-                inf_norm(&step.d),
-                dd,
-                theta,
-                theta_lin,
-                nu
-            );
-        }
+        self.log_step(
+            step,
+            &format!("D={dd:.2e} theta={theta:.2e} theta_lin={theta_lin:.2e} nu={nu:.1e}"),
+        );
         let dd = dd.min(-1e-16);
         let phi0 = merit(self.point.f, theta, nu);
         let mut trial = sp.new_point(x.clone());
         let mut alpha = 1.0;
         let mut tried_soc = false;
-        let old_grad_lag = if settings.hessian == HessianMode::DampedBfgs {
-            Some(self.lagrangian_gradient(&step.lambda, &step.z))
-        } else {
-            None
-        };
+        let old_grad_lag = self.old_lagrangian_gradient(settings, step);
         for _ in 0..60 {
             for j in 0..sp.n {
                 trial.x[j] = x[j] + alpha * step.d[j];
@@ -1012,34 +1224,19 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 self.accept(trial, step, alpha, old_grad_lag, &x);
                 return Some(alpha);
             }
-            // On large problems, second-order corrections only for steps that satisfy the
-            // linearization (the Maratos effect they repair): an elastic step leaves part of
-            // the violation by design, and its correction is a whole further QP (25
-            // interior-point iterations on the cart-pole's first step) that was not kept.
-            let elastic_large = self.elastic && sp.n >= LARGE_PROBLEM;
-            if alpha == 1.0 && !tried_soc && !elastic_large && theta_t > 0.0 && phi.is_finite() {
+            if alpha == 1.0
+                && !tried_soc
+                && self.corrections_allowed()
+                && theta_t > 0.0
+                && phi.is_finite()
+            {
                 tried_soc = true;
-                // Second-order corrections (N&W eq. 18.51; up to three, accumulated as in
-                // IPOPT, Wächter & Biegler 2006, sect. 2.4): re-solve the subproblem with the
-                // constraints linearized around the values at the trial point,
-                // g <- g(x + d_k) - J d_k, while the violation keeps falling.
+                // Up to three corrections, while the violation keeps falling.
                 let mut base = step.d.clone();
                 let mut base_g = trial.g.clone();
                 let mut theta_prev = theta_t;
                 for _ in 0..3 {
-                    let mut jd = vec![0.0; sp.m];
-                    sp.jac_mul(&self.point.jac, &base, &mut jd);
-                    let shifted: Vec<f64> = (0..sp.m).map(|i| base_g[i] - jd[i]).collect();
-                    let soc = match self.eqp {
-                        Some(_) => self.eqp_correction(&shifted),
-                        None => {
-                            let prox = PROX + self.hessian.extra_diagonal;
-                            let tol = self.qp_tolerance(settings);
-                            let rho = if self.elastic { Some(self.rho) } else { None };
-                            Some(self.solve_qp(&shifted, prox, tol, time_left, rho, false))
-                        }
-                    };
-                    let Some(soc) = soc.filter(|s| s.status == QpStatus::Solved) else {
+                    let Some(soc) = self.correction(&base, &base_g, settings, time_left) else {
                         break;
                     };
                     let mut t2 = sp.new_point(x.iter().zip(&soc.d).map(|(a, b)| a + b).collect());
@@ -1068,15 +1265,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                 break;
             }
         }
-        // A step at the level of rounding errors cannot show decrease; take it with its
-        // multipliers and let the KKT test judge the point.
-        if inf_norm(&step.d) <= 1e-9 * (1.0 + inf_norm(&x)) {
-            let mut t = sp.new_point(x.iter().zip(&step.d).map(|(a, b)| a + b).collect());
-            sp.eval_values(&mut t);
-            self.accept(t, step, 1.0, old_grad_lag, &x);
-            return Some(1.0);
-        }
-        None
+        self.accept_negligible(step, old_grad_lag, &x)
     }
 
     fn lagrangian_gradient(&self, lambda: &[f64], z: &[f64]) -> Vec<f64> {
