@@ -88,6 +88,16 @@ pub struct Phase {
     pub control_bounds: Option<Vec<(f64, f64)>>,
     pub control_windows: Vec<ControlWindow>,
     pub path: Vec<PathConstraint>,
+    /// Active contacts (indices into [`Problem::contacts`]) that transmit only a normal
+    /// (vertical) force in this phase: their tangential force is zero and their tangential
+    /// position is not held. Two points of one rigid segment on the ground fix its three
+    /// planar dof with three forces, not four (the thesis's whole-foot contact, sect. 2.8.3,
+    /// Fig. 2.5: two components at the heel, one at the toe); holding both components of
+    /// both points would make the contact rows dependent and the force indeterminate. The
+    /// tangential rows become `f_x = 0` (and `P_x = 0` for the impulse at an initiation),
+    /// so the row count is that of a full contact. Needs [`ContactRows::Positions`] in the
+    /// weak form.
+    pub normal_only: Vec<usize>,
 }
 
 impl Phase {
@@ -106,6 +116,7 @@ impl Phase {
             control_bounds: None,
             control_windows: Vec::new(),
             path: Vec::new(),
+            normal_only: Vec::new(),
         }
     }
 
@@ -319,6 +330,16 @@ impl Problem {
                         && win.lower <= win.upper,
                     &f(&format!("control_windows[{w}]")),
                     "control < m, 0 <= start < end <= 1, lower <= upper",
+                )?;
+            }
+            for (k, &c) in phase.normal_only.iter().enumerate() {
+                check(
+                    phase.contacts.contains(&c)
+                        && c < self.contacts.len()
+                        && self.contacts[c].rows == ContactRows::Positions
+                        && self.contacts[c].location_x.is_none(),
+                    &f(&format!("normal_only[{k}]")),
+                    "an active contact with rows Positions and no prescribed location_x",
                 )?;
             }
             for (k, c) in phase.path.iter().enumerate() {

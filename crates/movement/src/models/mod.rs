@@ -2,6 +2,7 @@
 //! (`planar`), and the problems built on them.
 
 pub mod chain;
+pub mod foot;
 pub mod planar;
 pub mod simple;
 pub mod two_link;

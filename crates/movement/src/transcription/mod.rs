@@ -98,6 +98,9 @@ pub(crate) struct PhaseLayout {
     pub u1: usize,
     /// Friction-limited contacts (indices into `contacts`).
     pub friction: Vec<usize>,
+    /// Per active contact: whether it transmits only a normal force in this phase
+    /// ([`crate::problem::Phase::normal_only`]).
+    pub normal_only: Vec<bool>,
     /// Coordinates with finite velocity bounds (weak form element rows).
     pub velocity_rows: Vec<usize>,
 }
@@ -316,8 +319,14 @@ impl<'a, M: Multibody> Transcription<'a, M> {
                     .collect(),
                 Method::Trapezoidal => vec![],
             };
+            let normal_only = phase
+                .contacts
+                .iter()
+                .map(|c| phase.normal_only.contains(c))
+                .collect();
             phases.push(PhaseLayout {
                 tau,
+                normal_only,
                 contacts: phase.contacts.clone(),
                 new_contacts,
                 impulse,
@@ -733,7 +742,9 @@ impl<'a, M: Multibody> Transcription<'a, M> {
                         let rb = &self.row_blocks[p];
                         for (c, &ci) in ph.contacts.iter().enumerate() {
                             if pr.contacts[ci].rows == crate::problem::ContactRows::Positions {
-                                for d in 0..2 {
+                                // A normal-only contact's x row is `f_x = 0`: kept.
+                                let first = ph.normal_only[c] as usize;
+                                for d in first..2 {
                                     gl[rb.contact + ne * 2 * nk + 2 * c + d] = f64::NEG_INFINITY;
                                     gu[rb.contact + ne * 2 * nk + 2 * c + d] = f64::INFINITY;
                                 }
@@ -926,7 +937,14 @@ impl<'a, M: Multibody> Transcription<'a, M> {
         let n = self.n;
         let ph = &self.phases[p];
         let nk = ph.contacts.len();
-        let k = n + 2 * nk;
+        // Constrained components: both for a full contact, the normal one for a normal-only.
+        let comps: Vec<(usize, usize)> = (0..nk)
+            .flat_map(|i| {
+                let first = ph.normal_only[i] as usize;
+                (first..2).map(move |d| (i, d))
+            })
+            .collect();
+        let k = n + comps.len();
         let m = self.model.mass_matrix(q);
         let h = self.model.bias_forces(q, v);
         let applied = applied_forces(self.model, self.problem, &[], q, v, c, &[]);
@@ -939,21 +957,23 @@ impl<'a, M: Multibody> Transcription<'a, M> {
             b[r] = applied[r] - h[r];
         }
         let zero = vec![0.0; n];
-        for (i, &ci) in ph.contacts.iter().enumerate() {
-            let point = self.problem.contacts[ci].point;
+        for (row, &(i, d)) in comps.iter().enumerate() {
+            let row = n + row;
+            let point = self.problem.contacts[ph.contacts[i]].point;
             let j = self.model.point_jacobian(q, point);
             let bias = self.model.point_acceleration(q, v, &zero, point);
-            for d in 0..2 {
-                let row = n + 2 * i + d;
-                for col in 0..n {
-                    a[row * k + col] = j[d * n + col];
-                    a[col * k + row] = -j[d * n + col];
-                }
-                b[row] = -bias[d];
+            for col in 0..n {
+                a[row * k + col] = j[d * n + col];
+                a[col * k + row] = -j[d * n + col];
             }
+            b[row] = -bias[d];
         }
         let sol = crate::model::solve_dense(a, b)?;
-        Some((sol[..n].to_vec(), sol[n..].to_vec()))
+        let mut f = vec![0.0; 2 * nk];
+        for (r, &(i, d)) in comps.iter().enumerate() {
+            f[2 * i + d] = sol[n + r];
+        }
+        Some((sol[..n].to_vec(), f))
     }
 
     /// Number of NLP variables and rows.
@@ -1004,7 +1024,16 @@ impl<'a, M: Multibody> Transcription<'a, M> {
                         r += 1;
                     }
                     let v = model.point_velocity(qb, ub, contact.point);
-                    g[r] = v[0];
+                    // A normal-only contact's tangential velocity follows from the other
+                    // contacts of its segment: its row is the tangential impulse's `P_x = 0`.
+                    let normal_only = pr.phases[p + 1].normal_only.contains(&ci);
+                    g[r] = match (normal_only, b.impulse) {
+                        (true, Some(_)) => {
+                            let c = b.new_contacts.iter().position(|&k| k == ci).expect("new");
+                            x[4 * n + 2 * c]
+                        }
+                        _ => v[0],
+                    };
                     g[r + 1] = v[1];
                     r += 2;
                 }
@@ -1027,9 +1056,15 @@ impl<'a, M: Multibody> Transcription<'a, M> {
                     }
                     if vel_rows {
                         let v = model.point_velocity(q, u, contact.point);
-                        g[r] = v[0];
-                        g[r + 1] = v[1];
-                        r += 2;
+                        if pr.phases[0].normal_only.contains(&ci) {
+                            // The tangential velocity follows from the segment's other contact.
+                            g[r] = v[1];
+                            r += 1;
+                        } else {
+                            g[r] = v[0];
+                            g[r + 1] = v[1];
+                            r += 2;
+                        }
                     }
                 }
                 zero
@@ -1116,7 +1151,8 @@ fn start_rows_len(pr: &Problem, first: &PhaseLayout) -> usize {
         .iter()
         .map(|&c| {
             let x = pr.contacts[c].location_x.is_some() as usize;
-            pos as usize * (1 + x) + vel as usize * 2
+            let tangential = !pr.phases[0].normal_only.contains(&c) as usize;
+            pos as usize * (1 + x) + vel as usize * (1 + tangential)
         })
         .sum()
 }

@@ -142,9 +142,10 @@ pub(crate) fn eval_node<M: Multibody, D: Scalar>(
     let r = super::weak::residual(t.model, q, v, a, &applied);
     g[..n].copy_from_slice(&r);
     let mut o = n;
-    for &ci in &ph.contacts {
+    for (i, &ci) in ph.contacts.iter().enumerate() {
         let ac = t.model.point_acceleration(q, v, a, pr.contacts[ci].point);
-        g[o] = ac[0];
+        // A normal-only contact (whole foot's toe): `f_x = 0` instead of the x acceleration.
+        g[o] = if ph.normal_only[i] { f[2 * i] } else { ac[0] };
         g[o + 1] = ac[1];
         o += 2;
     }

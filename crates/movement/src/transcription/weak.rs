@@ -253,7 +253,7 @@ pub(crate) fn eval<M: Multibody, D: Scalar>(
                         }
                     }
                 }
-                position_rows(t, p, qa, qb, &mut g[con..]);
+                position_rows(t, p, qa, qb, fa, &mut g[con..]);
             }
             Accelerations::Strong => {
                 for (side, (q, a, c, f)) in
@@ -278,7 +278,7 @@ pub(crate) fn eval<M: Multibody, D: Scalar>(
                         g[at + 1] = ac[1];
                     }
                 }
-                position_rows(t, p, qa, qb, &mut g[con..]);
+                position_rows(t, p, qa, qb, fa, &mut g[con..]);
             }
         }
         return D::from(0.0);
@@ -352,7 +352,8 @@ pub(crate) fn eval<M: Multibody, D: Scalar>(
             let contact = &pr.contacts[ci];
             if contact.rows == ContactRows::Positions {
                 let vp = model.point_velocity(qb, u, contact.point);
-                g[path + 2 * k] = vp[0];
+                // Normal-only: the tangential row is `f_x = 0` at the last node.
+                g[path + 2 * k] = if ph.normal_only[k] { fb[2 * k] } else { vp[0] };
                 g[path + 2 * k + 1] = vp[1];
             }
         }
@@ -361,12 +362,14 @@ pub(crate) fn eval<M: Multibody, D: Scalar>(
 }
 
 /// [`ContactRows::Positions`]: the contact point's position at the element's right node minus
-/// its left, in the rows of the element's left node.
+/// its left, in the rows of the element's left node; for a normal-only contact the x row is
+/// the left node's tangential force, `f_x = 0`.
 fn position_rows<M: Multibody, D: Scalar>(
     t: &Transcription<'_, M>,
     p: usize,
     qa: &[D],
     qb: &[D],
+    fa: &[D],
     g: &mut [D],
 ) {
     let ph = &t.phases[p];
@@ -377,7 +380,11 @@ fn position_rows<M: Multibody, D: Scalar>(
                 t.model.point_position(qa, contact.point),
                 t.model.point_position(qb, contact.point),
             );
-            g[2 * k] = b[0] - a[0];
+            g[2 * k] = if ph.normal_only[k] {
+                fa[2 * k]
+            } else {
+                b[0] - a[0]
+            };
             g[2 * k + 1] = b[1] - a[1];
         }
     }

@@ -1,8 +1,8 @@
-//! The two-link hop (stance, flight, landing with an impulse; least normalized effort) solved
-//! from the default start, and the physics checks of issue 13 item 4 on the solution: in
-//! flight the centre of mass follows a parabola and the angular momentum about it is
-//! constant; the ankle stays put in the contact phases; the impulse equals the momentum
-//! change at the landing; the controls stay within their bounds; the equations of motion hold
+//! The two-link hop on a foot (whole foot, forefoot, flight, landing with impulses at heel and
+//! toe; least normalized effort) solved from the default start, and the physics checks of
+//! issue 13 item 4 on the solution: in flight the centre of mass follows a parabola and the
+//! angular momentum about it is constant; heel and toe stay put in the contact phases; the
+//! impulses equal the momentum change at the landing; the controls stay within their bounds; the equations of motion hold
 //! at the nodes to the reported defect. Then mesh refinement from a coarse mesh.
 
 use motus_movement::models::two_link::TwoLink;
@@ -51,8 +51,8 @@ fn the_hop_solves_from_the_default_start_and_obeys_mechanics() {
         t.impulses.first().map(|i| i.impulse_ns),
     );
     // A real hop: a flight of positive duration, the ankle lifted, a downward landing impulse.
-    assert!(t.phases[1].duration_s >= 0.1 - 1e-9);
-    assert!(t.impulses[0].impulse_ns[1] > 0.0);
+    assert!(t.phases[2].duration_s >= tl.flight_s.0 - 1e-9);
+    assert!(t.impulses.iter().map(|i| i.impulse_ns[1]).sum::<f64>() > 0.0);
     // In flight: vertical COM acceleration -g and constant horizontal COM velocity, both from
     // second differences of the node COM positions; angular momentum about the COM constant
     // (node velocities of the weak form are element means, so these hold to discretization

@@ -110,9 +110,10 @@ fn hand_written_and_mechanics_dynamics_agree() {
         &TwoLink::default().model(),
         &[
             TwoLink::ankle(),
+            p(0, [0.2581, 0.0]),
             p(0, [0.03, 0.2]),
-            p(1, [0.0, 0.4222]),
-            p(1, [-0.05, 0.7]),
+            p(1, [0.0, 0.434]),
+            p(2, [-0.05, 0.7]),
         ],
     );
     agree(&pendulum(1.3, 0.9), &[p(0, [0.0, -0.9]), p(0, [0.1, -0.3])]);

@@ -19,8 +19,8 @@ fn states() -> Vec<(Vec<f64>, Vec<f64>)> {
     (0..20)
         .map(|_| {
             (
-                (0..4).map(|_| 1.5 * r()).collect(),
-                (0..4).map(|_| 3.0 * r()).collect(),
+                (0..5).map(|_| 1.5 * r()).collect(),
+                (0..5).map(|_| 3.0 * r()).collect(),
             )
         })
         .collect()
@@ -32,9 +32,9 @@ fn two_link_dynamics_agree_with_lagrange() {
     let eps = 1e-6;
     for (q, v) in states() {
         let m = model.mass_matrix(&q);
-        for i in 0..4 {
-            for j in 0..4 {
-                assert!((m[i * 4 + j] - m[j * 4 + i]).abs() < 1e-12);
+        for i in 0..5 {
+            for j in 0..5 {
+                assert!((m[i * 5 + j] - m[j * 5 + i]).abs() < 1e-12);
             }
         }
         let shift = |x: &[f64], i: usize, d: f64| {
@@ -45,7 +45,7 @@ fn two_link_dynamics_agree_with_lagrange() {
         let dtdq = model.kinetic_energy_gradient(&q, &v);
         let dvdq = model.potential_energy_gradient(&q);
         let p = model.momenta(&q, &v);
-        for i in 0..4 {
+        for i in 0..5 {
             let fd_t = (model.kinetic_energy(&shift(&q, i, eps), &v)
                 - model.kinetic_energy(&shift(&q, i, -eps), &v))
                 / (2.0 * eps);
@@ -74,7 +74,7 @@ fn two_link_dynamics_agree_with_lagrange() {
             mat_vec(&model.mass_matrix(&behind), &v),
         );
         let h = model.bias_forces(&q, &v);
-        for i in 0..4 {
+        for i in 0..5 {
             let lagrange = (pa[i] - pb[i]) / (2.0 * eps) - dtdq[i] + dvdq[i];
             assert!(
                 (h[i] - lagrange).abs() < 1e-4 * (1.0 + h[i].abs()),
@@ -103,16 +103,6 @@ fn experiment_problem() -> (TwoLink, motus_movement::problem::Problem) {
     tl.plantarflexion_c1 *= k;
     tl.dorsiflexion_c1 *= k;
     let mut problem = tl.problem();
-    if env("HOP_NO_DISPLACEMENT", 0.0) > 0.0 {
-        problem.contacts[0].displacement_condition = false;
-    }
-    if env("HOP_THESIS_CONTACT", 0.0) > 0.0 {
-        problem.contacts[0].rows = motus_movement::problem::ContactRows::Accelerations;
-        problem.contacts[0].displacement_condition = true;
-    }
-    if env("HOP_NO_IMPULSE", 0.0) > 0.0 {
-        problem.contacts[0].impulse_at_initiation = false;
-    }
     if env("HOP_FIXED_TIME", 0.0) > 0.0 {
         for p in &mut problem.phases {
             let m = 0.5 * (p.duration.0 + p.duration.1);
@@ -122,69 +112,21 @@ fn experiment_problem() -> (TwoLink, motus_movement::problem::Problem) {
     if env("HOP_NO_CYCLIC", 0.0) > 0.0 {
         problem.cyclic.clear();
     }
-    // The end's velocities: 1 frees the contact coordinates' (x, y), 2 frees all four.
-    let free_end = env("HOP_FREE_END_V", 0.0) as usize;
-    if free_end >= 1 {
-        problem.terminal.qdot[0] = None;
-        problem.terminal.qdot[1] = None;
-    }
-    if free_end >= 2 {
-        problem.terminal.qdot = vec![None; 4];
-    }
-    if env("HOP_NO_PATH", 0.0) > 0.0 {
-        problem.phases[1].path.clear();
-    }
-    let only = env("HOP_ONLY", 0.0) as usize;
-    if only > 0 {
-        let g = problem.guess.clone();
-        let p = problem.phases[only - 1].clone();
-        problem.phases = vec![p];
+    // HOP_PHASES=k keeps the first k phases with a free end (e.g. 1: the whole foot alone).
+    let keep = env("HOP_PHASES", 0.0) as usize;
+    if keep > 0 {
+        problem.phases.truncate(keep);
+        problem.guess.truncate(keep + 1);
         problem.cyclic.clear();
-        problem.guess = vec![g[only - 1].clone(), g[only].clone()];
-        problem.initial = motus_movement::problem::End::at_rest(&g[only - 1]);
-        problem.terminal = motus_movement::problem::End::at_rest(&g[only]);
-        if only == 2 {
-            problem.initial.qdot = vec![None; 4];
-            problem.terminal = motus_movement::problem::End::free(4);
-        }
-        if env("HOP_FREE_XY", 0.0) > 0.0 {
-            problem.terminal.q[0] = None;
-            problem.terminal.q[1] = None;
+        problem.terminal = motus_movement::problem::End::free(5);
+        if env("HOP_REST_END", 0.0) > 0.0 {
+            problem.terminal = motus_movement::problem::End::at_rest(&problem.guess[keep]);
         }
     }
-    // A toe: the contact at a point of the shanks HOP_TOE m ahead of the ankle along the
-    // shank frame's x axis, placed on the ground in the start posture; the flight keeps it
-    // above the ground too.
-    let toe = env("HOP_TOE", 0.0);
     let flight = problem.phases.iter().position(|p| p.name == "flight");
-    if let (true, Some(f)) = (toe > 0.0, flight) {
-        let point = motus_movement::model::BodyPoint {
-            segment: 0,
-            point: [toe, -toe * tl.shank_angle_rad.tan()],
-        };
-        problem.contacts[0].point = point;
-        problem.phases[f]
-            .path
-            .push(motus_movement::problem::PathConstraint::PointAbove {
-                point,
-                min_height: 0.0,
-            });
-    }
     if let Some(f) = flight {
         let d = &mut problem.phases[f].duration;
         d.0 = env("HOP_FLIGHT_MIN", d.0);
-    }
-    if env("HOP_LAST_TWO", 0.0) > 0.0 {
-        // Flight then landing: from the take-off posture moving up and forward.
-        let g = problem.guess.clone();
-        problem.phases.remove(0);
-        problem.guess.remove(0);
-        problem.initial = motus_movement::problem::End {
-            q: g[1].iter().map(|&v| Some(v)).collect(),
-            qdot: vec![Some(0.8), Some(1.2), Some(0.0), Some(0.0)],
-        };
-        problem.cyclic.clear();
-        problem.terminal.q = vec![None, None, Some(g[0][2]), Some(g[0][3])];
     }
     (tl, problem)
 }
@@ -248,7 +190,7 @@ fn hop_experiment() {
         let t = motus_movement::transcription::Transcription::new(&model, &problem, method);
         let mut x = t.initial_guess();
         if raise > 0.0 {
-            let tau = 0.5 * (problem.phases[1].duration.0 + problem.phases[1].duration.1);
+            let tau = 0.5 * (problem.phases[2].duration.0 + problem.phases[2].duration.1);
             for (j, xj) in x.iter_mut().enumerate() {
                 let name = t.layout.variable_name(j).unwrap_or_default();
                 if let Some(k) = name
@@ -260,7 +202,7 @@ fn hop_experiment() {
                 }
                 let slope = 4.0 * raise / tau;
                 if name == "phase flight, boundary velocity at start, y"
-                    || name == "phase stance, boundary velocity at end, y"
+                    || name == "phase forefoot, boundary velocity at end, y"
                 {
                     *xj = slope;
                 }
