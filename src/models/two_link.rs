@@ -1,5 +1,6 @@
-//! `two_link`: the movement engine's test model (issue 13 item 3), a forward hop of a two-link
-//! body in three phases (stance, flight, landing with an impulse), least normalized effort.
+//! `two_link`: the movement engine's test model (issue 13 item 3), a forward hop of two links
+//! (shanks; thighs with the trunk) on a foot with a heel and a toe, in four phases (whole foot,
+//! forefoot, flight, landing with an impulse), least normalized effort.
 //!
 //! Glue only: [`Input`] is the job input with the defaults of
 //! `motus_movement::models::two_link::TwoLink` (angles in degrees, as the API speaks them),
@@ -10,6 +11,10 @@
 //!   "Adjustments to Zatsiorsky-Seluyanov's segment inertia parameters", J. Biomech. 29(9),
 //!   1223-1230, 1996, Table 4 (males; mean subject 73.0 kg, 1.741 m), radii of gyration about
 //!   the medio-lateral axis;
+//! * the foot: de Leva 1996 (length, mass, centre of mass, radius of gyration); ankle height
+//!   0.039 of body height (Winter 2009, Fig. 4.1); the ankle's distance ahead of the heel from
+//!   the HeiMan model (an estimate); the toe point and the centre of mass height are choices
+//!   (`motus_movement::models::foot`);
 //! * joint moment limits: the peak isometric moments `c1 m g h` of young men, Anderson, Madigan
 //!   and Nussbaum, J. Biomech. 40(14), 3105-3113, 2007, Table 3, times two legs;
 //! * posture, hop distance, phase durations and mesh: choices of the test problem.
@@ -20,6 +25,7 @@ use utoipa::ToSchema;
 use super::FieldError;
 use super::movement::MovementModel;
 use motus_movement::models::chain::Chain;
+use motus_movement::models::foot::Foot;
 use motus_movement::models::two_link::TwoLink;
 use motus_movement::problem::Problem;
 
@@ -36,9 +42,32 @@ pub struct Input {
     /// Mass of one shank, fraction of body mass (de Leva 1996: 0.0433).
     #[schema(minimum = 0.01, maximum = 0.1)]
     pub shank_mass_fraction: f64,
-    /// Mass of one foot, fraction of body mass, lumped at the ankle (de Leva 1996: 0.0137).
-    #[schema(minimum = 0.0, maximum = 0.05)]
+    /// Mass of one foot, fraction of body mass (de Leva 1996: 0.0137); the foot is its own
+    /// segment, the base of the chain.
+    #[schema(minimum = 0.005, maximum = 0.05)]
     pub foot_mass_fraction: f64,
+    /// Foot length, heel to the tip of the longest toe (de Leva 1996: 0.2581 m).
+    #[schema(minimum = 0.1, maximum = 0.4)]
+    pub foot_length_m: f64,
+    /// Foot centre of mass from the heel, fraction of its length (de Leva 1996: 0.4415).
+    #[schema(minimum = 0.2, maximum = 0.8)]
+    pub foot_com_from_heel: f64,
+    /// Foot centre of mass above the sole (our choice: half the ankle height, 0.034 m).
+    #[schema(minimum = 0.0, maximum = 0.15)]
+    pub foot_com_height_m: f64,
+    /// Radius of gyration of the foot about the medio-lateral axis, fraction of its length
+    /// (de Leva 1996: 0.245).
+    #[schema(minimum = 0.1, maximum = 0.5)]
+    pub foot_gyration: f64,
+    /// Ankle joint centre above the sole (Winter 2009: 0.039 of body height, 0.0679 m).
+    #[schema(minimum = 0.02, maximum = 0.15)]
+    pub ankle_height_m: f64,
+    /// Ankle joint centre ahead of the heel point (HeiMan model estimate: 0.05 m).
+    #[schema(minimum = 0.0, maximum = 0.2)]
+    pub ankle_from_heel_m: f64,
+    /// Toe contact point ahead of the heel point (our choice: the foot's front end, 0.2581 m).
+    #[schema(minimum = 0.05, maximum = 0.4)]
+    pub toe_from_heel_m: f64,
     /// Mass of one thigh, fraction of body mass (de Leva 1996: 0.1416).
     #[schema(minimum = 0.05, maximum = 0.25)]
     pub thigh_mass_fraction: f64,
@@ -92,7 +121,8 @@ pub struct Input {
     /// Peak isometric dorsiflexion moment per leg, as above (0.033).
     #[schema(minimum = 0.005, maximum = 0.5)]
     pub dorsiflexion_c1: f64,
-    /// Shank angle from vertical at the start and the end, counter-clockwise positive.
+    /// Shank angle from vertical at the start and the end with the foot flat (the ankle
+    /// coordinate), counter-clockwise positive.
     #[schema(minimum = -80.0, maximum = 80.0)]
     pub shank_angle_deg: f64,
     /// Knee flexion at the start and the end.
@@ -101,12 +131,18 @@ pub struct Input {
     /// Distance of the hop (the landing posture is the start's, this far ahead).
     #[schema(minimum = 0.0, maximum = 2.0)]
     pub hop_distance_m: f64,
-    /// Shortest stance phase.
+    /// Shortest whole-foot phase.
     #[schema(minimum = 0.01, maximum = 5.0)]
-    pub stance_min_s: f64,
-    /// Longest stance phase.
+    pub whole_foot_min_s: f64,
+    /// Longest whole-foot phase.
     #[schema(minimum = 0.01, maximum = 5.0)]
-    pub stance_max_s: f64,
+    pub whole_foot_max_s: f64,
+    /// Shortest forefoot phase.
+    #[schema(minimum = 0.01, maximum = 5.0)]
+    pub forefoot_min_s: f64,
+    /// Longest forefoot phase.
+    #[schema(minimum = 0.01, maximum = 5.0)]
+    pub forefoot_max_s: f64,
     /// Shortest flight phase.
     #[schema(minimum = 0.01, maximum = 5.0)]
     pub flight_min_s: f64,
@@ -129,7 +165,14 @@ impl From<&TwoLink> for Input {
         Input {
             body_mass_kg: t.body_mass_kg,
             shank_mass_fraction: t.shank_mass_fraction,
-            foot_mass_fraction: t.foot_mass_fraction,
+            foot_mass_fraction: t.foot.mass_fraction,
+            foot_length_m: t.foot.length_m,
+            foot_com_from_heel: t.foot.com_from_heel,
+            foot_com_height_m: t.foot.com_height_m,
+            foot_gyration: t.foot.gyration,
+            ankle_height_m: t.foot.ankle_height_m,
+            ankle_from_heel_m: t.foot.ankle_from_heel_m,
+            toe_from_heel_m: t.foot.toe_from_heel_m,
             thigh_mass_fraction: t.thigh_mass_fraction,
             shank_length_m: t.shank_length_m,
             thigh_length_m: t.thigh_length_m,
@@ -149,8 +192,10 @@ impl From<&TwoLink> for Input {
             shank_angle_deg: t.shank_angle_rad.to_degrees(),
             knee_angle_deg: t.knee_angle_rad.to_degrees(),
             hop_distance_m: t.hop_distance_m,
-            stance_min_s: t.stance_s.0,
-            stance_max_s: t.stance_s.1,
+            whole_foot_min_s: t.whole_foot_s.0,
+            whole_foot_max_s: t.whole_foot_s.1,
+            forefoot_min_s: t.forefoot_s.0,
+            forefoot_max_s: t.forefoot_s.1,
             flight_min_s: t.flight_s.0,
             flight_max_s: t.flight_s.1,
             landing_min_s: t.landing_s.0,
@@ -172,7 +217,16 @@ impl Input {
         TwoLink {
             body_mass_kg: self.body_mass_kg,
             shank_mass_fraction: self.shank_mass_fraction,
-            foot_mass_fraction: self.foot_mass_fraction,
+            foot: Foot {
+                length_m: self.foot_length_m,
+                mass_fraction: self.foot_mass_fraction,
+                com_from_heel: self.foot_com_from_heel,
+                com_height_m: self.foot_com_height_m,
+                gyration: self.foot_gyration,
+                ankle_height_m: self.ankle_height_m,
+                ankle_from_heel_m: self.ankle_from_heel_m,
+                toe_from_heel_m: self.toe_from_heel_m,
+            },
             thigh_mass_fraction: self.thigh_mass_fraction,
             shank_length_m: self.shank_length_m,
             thigh_length_m: self.thigh_length_m,
@@ -192,7 +246,8 @@ impl Input {
             shank_angle_rad: self.shank_angle_deg.to_radians(),
             knee_angle_rad: self.knee_angle_deg.to_radians(),
             hop_distance_m: self.hop_distance_m,
-            stance_s: (self.stance_min_s, self.stance_max_s),
+            whole_foot_s: (self.whole_foot_min_s, self.whole_foot_max_s),
+            forefoot_s: (self.forefoot_min_s, self.forefoot_max_s),
             flight_s: (self.flight_min_s, self.flight_max_s),
             landing_s: (self.landing_min_s, self.landing_max_s),
             elements: self.elements as usize,
@@ -219,8 +274,9 @@ impl MovementModel for TwoLinkHop {
     }
 
     fn description(&self) -> &'static str {
-        "Two-link forward hop (shanks and thighs with trunk; stance, flight, landing with an \
-         impulse), least normalized effort: the movement engine's test model"
+        "Two-link forward hop on a foot (shanks and thighs with trunk on a foot with heel and toe; \
+         whole foot, forefoot, flight, landing with an impulse), least normalized effort: the \
+         movement engine's test model"
     }
 
     fn check(&self, i: &Input) -> Vec<FieldError> {
@@ -236,9 +292,32 @@ impl MovementModel for TwoLinkHop {
             ));
         }
         out.extend(ordered(
-            ("stance_min_s", i.stance_min_s),
-            ("stance_max_s", i.stance_max_s),
+            ("whole_foot_min_s", i.whole_foot_min_s),
+            ("whole_foot_max_s", i.whole_foot_max_s),
         ));
+        out.extend(ordered(
+            ("forefoot_min_s", i.forefoot_min_s),
+            ("forefoot_max_s", i.forefoot_max_s),
+        ));
+        if i.toe_from_heel_m > i.foot_length_m {
+            out.push(FieldError::new(
+                "toe_from_heel_m",
+                format!(
+                    "the toe point must lie on the foot: at most foot_length_m = {} m, got {} m",
+                    i.foot_length_m, i.toe_from_heel_m
+                ),
+            ));
+        }
+        if i.ankle_from_heel_m >= i.toe_from_heel_m {
+            out.push(FieldError::new(
+                "ankle_from_heel_m",
+                format!(
+                    "the ankle must stand between heel and toe: less than toe_from_heel_m = {} m, \
+                     got {} m",
+                    i.toe_from_heel_m, i.ankle_from_heel_m
+                ),
+            ));
+        }
         out.extend(ordered(
             ("flight_min_s", i.flight_min_s),
             ("flight_max_s", i.flight_max_s),
@@ -270,7 +349,9 @@ mod tests {
         assert_eq!(i.body_mass_kg, d.body_mass_kg);
         assert!((i.knee_angle_deg.to_radians() - d.knee_angle_rad).abs() < 1e-12);
         let back = i.two_link();
-        assert_eq!(back.stance_s, d.stance_s);
+        assert_eq!(back.whole_foot_s, d.whole_foot_s);
+        assert_eq!(back.forefoot_s, d.forefoot_s);
+        assert_eq!(back.foot, d.foot);
         assert_eq!(back.elements, d.elements);
         assert!((back.shank_angle_rad - d.shank_angle_rad).abs() < 1e-12);
     }
