@@ -3,6 +3,7 @@
 IPOPT through CasADi. Not run in CI; see README.md here.
 
     /work/venv-nlp/bin/python cartpole.py 10000 100000 [--amd] [--json]
+    /work/venv-nlp/bin/python cartpole.py 10000 100000 --hessian [--calls=20] [--in-solve] [--json]
 """
 import sys
 import time
@@ -10,7 +11,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from common import solve_ipopt, parse_args
+from common import solve_ipopt, parse_args, time_hessian
 
 M1, M2, L, G = 1.0, 0.3, 0.5, 9.81
 DURATION, DISTANCE, UMAX, QMAX = 2.0, 1.0, 20.0, 2.0
@@ -54,4 +55,7 @@ if __name__ == "__main__":
     sizes, opts = parse_args(sys.argv[1:], [1000, 10000, 100000])
     for n in sizes:
         nlp, data = build(n)
-        solve_ipopt("cartpole", nlp, data, opts)
+        if opts["hessian"]:
+            time_hessian("cartpole", nlp, data, opts)
+        else:
+            solve_ipopt("cartpole", nlp, data, opts)

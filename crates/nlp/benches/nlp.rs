@@ -1,5 +1,6 @@
 //! `cargo bench -p motus-nlp [-- --json] [--no-eqp] [--bfgs] [--hs-only] [--large-only]
 //! [--sizes 1000,10000] [--chain-sizes 5000,20000] [--max-iterations 200]`
+//! or `cargo bench -p motus-nlp -- --hessian [--sizes 10000,100000] [--calls 20] [--json]`
 //!
 //! Solves every Hock-Schittkowski problem of `motus_nlp::problems::hs` from its standard start,
 //! the cart-pole collocation problem at 1k, 10k and 100k variables and the four-link chain
@@ -11,7 +12,7 @@
 
 use motus_nlp::ad::AutoDiff;
 use motus_nlp::problems::{blocks::Blocks, chain::Chain, collocation::CartPole, hs};
-use motus_nlp::{HessianMode, Settings, Solution, Start, sqp};
+use motus_nlp::{HessianMode, Problem, Settings, Solution, Start, sqp};
 
 struct Row {
     problem: String,
@@ -60,10 +61,83 @@ fn json_number(v: f64) -> String {
     }
 }
 
+/// `--hessian`: the cart-pole's AD Hessian of the Lagrangian alone, per evaluation, at the
+/// start point with `sigma = 1` and `lambda_i = sin(i + 1)` — the evaluation that
+/// `bench-ipopt/cartpole.py --hessian` times for CasADi's `nlp_hess_l`, so the two can be
+/// compared in one window. Each call is at a new `sigma` (`1 + call 1e-12`), so the AD adapter's
+/// cache of the last point never answers; the exact and the convexified (per-element PSD
+/// projection, what the QP gets) Hessians are timed separately. Median wall time per call and
+/// thread CPU per call (mean over the calls).
+fn time_hessians(sizes: &[usize], calls: usize, json: bool) {
+    for &size in sizes {
+        let cp = CartPole::with_variables(size);
+        let x = cp.initial_guess();
+        let problem = AutoDiff::new(cp);
+        let n = problem.num_variables();
+        let lambda: Vec<f64> = (0..problem.num_constraints())
+            .map(|i| ((i + 1) as f64).sin())
+            .collect();
+        let mut values = vec![0.0; problem.hessian_structure().len()];
+        for convexified in [false, true] {
+            let mut wall = Vec::with_capacity(calls);
+            let c0 = thread_cpu_seconds();
+            for call in 0..=calls {
+                let sigma = 1.0 + call as f64 * 1e-12;
+                let t = std::time::Instant::now();
+                if convexified {
+                    problem.convexified_hessian_values(&x, sigma, &lambda, &mut values);
+                } else {
+                    problem.hessian_values(&x, sigma, &lambda, &mut values);
+                }
+                wall.push(t.elapsed().as_secs_f64());
+            }
+            let cpu = (thread_cpu_seconds() - c0) / (calls + 1) as f64;
+            // The first call allocates the adapter's buffers; it is left out of the median.
+            let mut wall = wall.split_off(1);
+            wall.sort_by(f64::total_cmp);
+            let median = wall[wall.len() / 2];
+            let what = if convexified { "convexified" } else { "exact" };
+            if json {
+                println!(
+                    "{{\"problem\":\"cartpole_{n}\",\"variables\":{n},\"what\":\"hessian_{what}\",\"calls\":{calls},\"hessian_nnz_lower\":{},\"median_seconds\":{},\"cpu_seconds_per_call\":{},\"min_seconds\":{}}}",
+                    values.len(),
+                    json_number(median),
+                    json_number(cpu),
+                    json_number(wall[0])
+                );
+            } else {
+                println!(
+                    "cartpole_{n:<8} {what:<11} nnz {:>8}  median {:8.3} ms wall {:8.3} ms CPU  min {:8.3} ms  ({calls} calls)",
+                    values.len(),
+                    median * 1e3,
+                    cpu * 1e3,
+                    wall[0] * 1e3
+                );
+            }
+        }
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let has = |flag: &str| args.iter().any(|a| a == flag);
     let json = has("--json");
+    if has("--hessian") {
+        let sizes: Vec<usize> = args
+            .iter()
+            .position(|a| a == "--sizes")
+            .and_then(|i| args.get(i + 1))
+            .map(|s| s.split(',').filter_map(|v| v.parse().ok()).collect())
+            .unwrap_or_else(|| vec![10_000, 100_000]);
+        let calls = args
+            .iter()
+            .position(|a| a == "--calls")
+            .and_then(|i| args.get(i + 1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(20);
+        time_hessians(&sizes, calls, json);
+        return;
+    }
     let mut settings = Settings {
         newton_steps: !has("--no-eqp"),
         ..Default::default()

@@ -70,6 +70,22 @@ use std::collections::HashMap;
 /// pairs (Hessian), so the dual numbers stay small fixed-size values on the stack.
 const BLOCK: usize = 8;
 
+/// Local buffers of the Hessian passes live on the stack up to this many entries (an element
+/// with more variables or rows gets heap buffers): at 100k cart-pole variables the two `Vec`s
+/// per pass were 40 000 allocations per Hessian evaluation.
+const STACK: usize = 16;
+
+/// Runs `f` on `len` copies of `init`, on the stack when `len <= STACK`.
+fn with_buffer<T: Copy, R>(len: usize, init: T, f: impl FnOnce(&mut [T]) -> R) -> R {
+    if len <= STACK {
+        let mut buf = [init; STACK];
+        f(&mut buf[..len])
+    } else {
+        let mut buf = vec![init; len];
+        f(&mut buf)
+    }
+}
+
 /// `hess_pos` entry of a local pair that involves an [`Dependence::Additive`] variable: not in
 /// the Hessian structure.
 const ADDITIVE: usize = usize::MAX;
@@ -132,9 +148,14 @@ pub struct AutoDiff<E: Elements> {
     max_cons: usize,
     /// Offsets of each element's dense `k x k` block in the Hessian cache.
     block_ptr: Vec<usize>,
-    /// Per element, the local indices of its nonlinear and of its linear variables
-    /// ([`Dependence`]); additive ones are in neither.
-    hess_vars: Vec<(Vec<usize>, Vec<usize>)>,
+    /// Per element (offset `seed_ptr[e]`), the local indices of its nonlinear variables, then
+    /// of its linear ones ([`Dependence`]; additive ones are in neither), `seed_nonlinear[e]`
+    /// of them nonlinear; `seed_sorted` holds the same indices in increasing order. Flat
+    /// arrays, so that an evaluation reads them without allocating.
+    seed_ptr: Vec<usize>,
+    seed_vars: Vec<usize>,
+    seed_sorted: Vec<usize>,
+    seed_nonlinear: Vec<usize>,
     /// The last local Hessians computed by each thread (solves of one problem may run on
     /// several threads, each asking for its own points), at most [`CACHED_THREADS`] entries.
     hessian_cache: std::sync::Mutex<Vec<(std::thread::ThreadId, HessianCache)>>,
@@ -175,7 +196,9 @@ impl<E: Elements> AutoDiff<E> {
         let mut hess_ptr = vec![0];
         let mut hess_pos = Vec::new();
         let (mut max_vars, mut max_cons) = (0, 0);
-        let mut hess_vars = Vec::with_capacity(ne);
+        let mut seed_ptr = vec![0];
+        let (mut seed_vars, mut seed_sorted) = (Vec::new(), Vec::new());
+        let mut seed_nonlinear = Vec::with_capacity(ne);
         for e in 0..ne {
             let ev = elements.element_variables(e);
             let ec = elements.element_constraints(e);
@@ -204,7 +227,14 @@ impl<E: Elements> AutoDiff<E> {
             let of = |kind: Dependence| -> Vec<usize> {
                 (0..ev.len()).filter(|&l| dep[l] == kind).collect()
             };
-            hess_vars.push((of(Dependence::Nonlinear), of(Dependence::Linear)));
+            let (nonlinear, linear) = (of(Dependence::Nonlinear), of(Dependence::Linear));
+            seed_nonlinear.push(nonlinear.len());
+            seed_vars.extend_from_slice(&nonlinear);
+            seed_vars.extend_from_slice(&linear);
+            let mut sorted: Vec<usize> = nonlinear.iter().chain(&linear).copied().collect();
+            sorted.sort_unstable();
+            seed_sorted.extend_from_slice(&sorted);
+            seed_ptr.push(seed_vars.len());
             for a in 0..ev.len() {
                 for b in 0..=a {
                     if dep[a] == Dependence::Additive || dep[b] == Dependence::Additive {
@@ -240,6 +270,9 @@ impl<E: Elements> AutoDiff<E> {
             &mut jac_pos,
             &mut hess_ptr,
             &mut hess_pos,
+            &mut seed_ptr,
+            &mut seed_vars,
+            &mut seed_sorted,
         ] {
             v.shrink_to_fit();
         }
@@ -252,7 +285,10 @@ impl<E: Elements> AutoDiff<E> {
         }
         AutoDiff {
             block_ptr,
-            hess_vars,
+            seed_ptr,
+            seed_vars,
+            seed_sorted,
+            seed_nonlinear,
             hessian_cache: std::sync::Mutex::new(Vec::new()),
             elements,
             n,
@@ -283,6 +319,13 @@ impl<E: Elements> AutoDiff<E> {
 
     fn element_cons(&self, e: usize) -> &[usize] {
         &self.cons[self.con_ptr[e]..self.con_ptr[e + 1]]
+    }
+
+    /// Element `e`'s nonlinear and linear local variables, and both in increasing order.
+    fn seeds(&self, e: usize) -> (&[usize], &[usize], &[usize]) {
+        let (a, b) = (self.seed_ptr[e], self.seed_ptr[e + 1]);
+        let (nonlinear, linear) = self.seed_vars[a..b].split_at(self.seed_nonlinear[e]);
+        (nonlinear, linear, &self.seed_sorted[a..b])
     }
 
     /// Objective and constraints in one pass over the elements.
@@ -396,9 +439,9 @@ impl<E: Elements> AutoDiff<E> {
     ) {
         // The lock is not held while computing, so that solves sharing this problem on
         // several threads (multistart) do not wait for each other.
-        {
-            let cache = self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner());
-            let me = std::thread::current().id();
+        let me = std::thread::current().id();
+        let previous = {
+            let mut cache = self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner());
             if let Some((_, c)) = cache
                 .iter()
                 .find(|(id, c)| *id == me && c.sigma == sigma && c.x == x && c.lambda == lambda)
@@ -410,26 +453,35 @@ impl<E: Elements> AutoDiff<E> {
                 }
                 return;
             }
-        }
-        let mut blocks = vec![0.0; self.block_ptr[self.block_ptr.len() - 1]];
-        let mut computed = vec![false; self.elements.num_elements()];
+            // This thread's entry for another point: its buffers are reused (no allocation of
+            // the block cache per evaluation).
+            cache
+                .iter()
+                .position(|(id, _)| *id == me)
+                .map(|i| cache.swap_remove(i).1)
+        };
+        let mut fresh = previous.unwrap_or_else(|| HessianCache {
+            x: Vec::new(),
+            sigma,
+            lambda: Vec::new(),
+            blocks: vec![0.0; self.block_ptr[self.block_ptr.len() - 1]],
+            computed: vec![false; self.elements.num_elements()],
+        });
+        fresh.computed.fill(false);
         self.compute_element_hessians(x, sigma, lambda, |e, h| {
-            blocks[self.block_ptr[e]..self.block_ptr[e + 1]].copy_from_slice(h);
-            computed[e] = true;
+            fresh.blocks[self.block_ptr[e]..self.block_ptr[e + 1]].copy_from_slice(h);
+            fresh.computed[e] = true;
         });
         for e in 0..self.elements.num_elements() {
-            if computed[e] {
-                visit(e, &blocks[self.block_ptr[e]..self.block_ptr[e + 1]]);
+            if fresh.computed[e] {
+                visit(e, &fresh.blocks[self.block_ptr[e]..self.block_ptr[e + 1]]);
             }
         }
-        let fresh = HessianCache {
-            x: x.to_vec(),
-            sigma,
-            lambda: lambda.to_vec(),
-            blocks,
-            computed,
-        };
-        let me = std::thread::current().id();
+        fresh.x.clear();
+        fresh.x.extend_from_slice(x);
+        fresh.sigma = sigma;
+        fresh.lambda.clear();
+        fresh.lambda.extend_from_slice(lambda);
         let mut cache = self.hessian_cache.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(entry) = cache.iter_mut().find(|(id, _)| *id == me) {
             entry.1 = fresh;
@@ -452,7 +504,7 @@ impl<E: Elements> AutoDiff<E> {
         for e in 0..self.elements.num_elements() {
             let ec = self.element_cons(e);
             let k = self.var_ptr[e + 1] - self.var_ptr[e];
-            let (nonlinear, linear) = &self.hess_vars[e];
+            let (nonlinear, linear, sorted) = self.seeds(e);
             if nonlinear.is_empty() || (sigma == 0.0 && ec.iter().all(|&r| lambda[r] == 0.0)) {
                 // Affine in everything it reads (or weighted by zero): no curvature.
                 continue;
@@ -466,10 +518,8 @@ impl<E: Elements> AutoDiff<E> {
                 sigma,
                 lambda,
             };
-            if nonlinear.len() + linear.len() <= BLOCK {
-                let mut seeded: Vec<usize> = nonlinear.iter().chain(linear).copied().collect();
-                seeded.sort_unstable();
-                self.diagonal_block(&pass, &seeded, h);
+            if sorted.len() <= BLOCK {
+                self.diagonal_block(&pass, sorted, h);
             } else {
                 // Nonlinear x nonlinear blocks, then nonlinear x linear ones; the linear x
                 // linear part is zero by the element's promise.
@@ -529,18 +579,22 @@ impl<E: Elements> AutoDiff<E> {
         debug_assert!(seeded.len() <= N);
         let ev = self.element_vars(pass.e);
         let ec = self.element_cons(pass.e);
-        let mut xd: Vec<Dual2SVec64<N>> = ev
-            .iter()
-            .map(|&v| Dual2SVec64::<N>::from_re(pass.x[v]))
-            .collect();
-        for (d, &l) in seeded.iter().enumerate() {
-            xd[l] = xd[l].derivative(d);
-        }
-        let mut cd = vec![Dual2SVec64::<N>::from_re(0.0); ec.len()];
-        let mut lag = self.elements.eval_element(pass.e, &xd, &mut cd) * pass.sigma;
-        for (c, &r) in cd.iter().zip(ec) {
-            lag += *c * pass.lambda[r];
-        }
+        let zero = Dual2SVec64::<N>::from_re(0.0);
+        let lag = with_buffer(ev.len(), zero, |xd| {
+            for (xl, &v) in xd.iter_mut().zip(ev) {
+                *xl = Dual2SVec64::<N>::from_re(pass.x[v]);
+            }
+            for (d, &l) in seeded.iter().enumerate() {
+                xd[l] = xd[l].derivative(d);
+            }
+            with_buffer(ec.len(), zero, |cd| {
+                let mut lag = self.elements.eval_element(pass.e, xd, cd) * pass.sigma;
+                for (c, &r) in cd.iter().zip(ec) {
+                    lag += *c * pass.lambda[r];
+                }
+                lag
+            })
+        });
         if let Some(m) = lag.v2.0 {
             let k = pass.k;
             for (a, &la) in seeded.iter().enumerate() {
@@ -563,21 +617,25 @@ impl<E: Elements> AutoDiff<E> {
         debug_assert!(bi.len() <= N && bj.len() <= M);
         let ev = self.element_vars(pass.e);
         let ec = self.element_cons(pass.e);
-        let mut xd: Vec<HyperDualSVec64<N, M>> = ev
-            .iter()
-            .map(|&v| HyperDualSVec64::<N, M>::from_re(pass.x[v]))
-            .collect();
-        for (d, &l) in bi.iter().enumerate() {
-            xd[l] = xd[l].derivative1(d);
-        }
-        for (d, &l) in bj.iter().enumerate() {
-            xd[l] = xd[l].derivative2(d);
-        }
-        let mut cd = vec![HyperDualSVec64::<N, M>::from_re(0.0); ec.len()];
-        let mut lag = self.elements.eval_element(pass.e, &xd, &mut cd) * pass.sigma;
-        for (c, &r) in cd.iter().zip(ec) {
-            lag += *c * pass.lambda[r];
-        }
+        let zero = HyperDualSVec64::<N, M>::from_re(0.0);
+        let lag = with_buffer(ev.len(), zero, |xd| {
+            for (xl, &v) in xd.iter_mut().zip(ev) {
+                *xl = HyperDualSVec64::<N, M>::from_re(pass.x[v]);
+            }
+            for (d, &l) in bi.iter().enumerate() {
+                xd[l] = xd[l].derivative1(d);
+            }
+            for (d, &l) in bj.iter().enumerate() {
+                xd[l] = xd[l].derivative2(d);
+            }
+            with_buffer(ec.len(), zero, |cd| {
+                let mut lag = self.elements.eval_element(pass.e, xd, cd) * pass.sigma;
+                for (c, &r) in cd.iter().zip(ec) {
+                    lag += *c * pass.lambda[r];
+                }
+                lag
+            })
+        });
         if let Some(m) = lag.eps1eps2.0 {
             let k = pass.k;
             for (a, &la) in bi.iter().enumerate() {
@@ -659,10 +717,33 @@ impl<E: Elements> Problem for AutoDiff<E> {
     ) -> bool {
         values.fill(0.0);
         let mut projected = vec![0.0; self.max_vars * self.max_vars];
+        let mut sub = vec![0.0; self.max_vars * self.max_vars];
+        let mut sub_projected = vec![0.0; self.max_vars * self.max_vars];
         self.element_hessians(x, sigma, lambda, |e, h| {
             let k = self.var_ptr[e + 1] - self.var_ptr[e];
             let p = &mut projected[..k * k];
-            crate::linalg::project_psd(k, h, p);
+            let seeded = self.seeds(e).2;
+            let s = seeded.len();
+            if s == k {
+                crate::linalg::project_psd(k, h, p);
+            } else {
+                // Rows and columns of additive variables are zero: the eigenvalues of the
+                // block of the seeded ones are those of `h` less the zeros, and projecting that
+                // `s x s` block (3 x 3 of 5 x 5 for a cart-pole node) gives the same matrix.
+                let (sub, sp) = (&mut sub[..s * s], &mut sub_projected[..s * s]);
+                for (a, &la) in seeded.iter().enumerate() {
+                    for (b, &lb) in seeded.iter().enumerate() {
+                        sub[a * s + b] = h[la * k + lb];
+                    }
+                }
+                crate::linalg::project_psd(s, sub, sp);
+                p.fill(0.0);
+                for (a, &la) in seeded.iter().enumerate() {
+                    for (b, &lb) in seeded.iter().enumerate() {
+                        p[la * k + lb] = sp[a * s + b];
+                    }
+                }
+            }
             self.scatter_hessian(e, k, p, values);
         });
         true

@@ -477,3 +477,132 @@ fn chain_derivatives_match_finite_differences() {
         check_derivatives("chain", &problem, &x, &mut rng);
     }
 }
+
+/// The cart-pole written literally as in Kelly (2017), one element per *interval* (ten
+/// variables, the four trapezoidal defects `b - a - h/2 (f(a) + f(b))`, the interval's
+/// trapezoidal share of `int u^2`): the form `CartPole` had before it was written per node.
+struct IntervalCartPole(CartPole);
+
+impl Elements for IntervalCartPole {
+    fn num_variables(&self) -> usize {
+        self.0.num_variables()
+    }
+    fn num_constraints(&self) -> usize {
+        self.0.num_constraints()
+    }
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        self.0.variable_bounds(lower, upper)
+    }
+    fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        self.0.constraint_bounds(lower, upper)
+    }
+    fn num_elements(&self) -> usize {
+        self.0.nodes - 1
+    }
+    fn element_variables(&self, e: usize) -> Vec<usize> {
+        (5 * e..5 * e + 10).collect()
+    }
+    fn element_constraints(&self, e: usize) -> Vec<usize> {
+        (4 * e..4 * e + 4).collect()
+    }
+    fn eval_element<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _e: usize,
+        x: &[D],
+        c: &mut [D],
+    ) -> D {
+        let h = self.0.duration / (self.0.nodes - 1) as f64;
+        let (a, b) = (&x[..5], &x[5..]);
+        let (fa, fb) = (self.0.dynamics(a), self.0.dynamics(b));
+        for r in 0..4 {
+            c[r] = b[r] - a[r] - (fa[r] + fb[r]) * (0.5 * h);
+        }
+        (a[4] * a[4] + b[4] * b[4]) * (0.5 * h)
+    }
+}
+
+/// The per-node `CartPole` is the interval form's NLP: same objective, constraints, gradient,
+/// Jacobian and Lagrangian Hessian at random points (to round-off); its Hessian has no entries
+/// between nodes, and the convexified Hessian `V |L| V'` of each node block is positive
+/// semidefinite with the exact block's Frobenius norm (`sum L^2` either way).
+#[test]
+fn node_and_interval_forms_of_the_cart_pole_are_the_same_nlp() {
+    let mut rng = Rng::new(12);
+    let nodes = 7;
+    let node = AutoDiff::new(CartPole::new(nodes));
+    let interval = AutoDiff::new(IntervalCartPole(CartPole::new(nodes)));
+    let (n, m) = (node.num_variables(), node.num_constraints());
+    assert_eq!(
+        (n, m),
+        (interval.num_variables(), interval.num_constraints())
+    );
+    let x0 = CartPole::new(nodes).initial_guess();
+    let inf = vec![f64::INFINITY; n];
+    let neg = vec![f64::NEG_INFINITY; n];
+    for _ in 0..5 {
+        let x = random_point(&x0, &neg, &inf, &mut rng);
+        let (mut ga, mut gb) = (vec![0.0; m], vec![0.0; m]);
+        let fa = node.objective_and_constraints(&x, &mut ga);
+        let fb = interval.objective_and_constraints(&x, &mut gb);
+        assert!(close(fa, fb, 1e-13), "objective {fa} vs {fb}");
+        for r in 0..m {
+            assert!(
+                close(ga[r], gb[r], 1e-13),
+                "row {r}: {} vs {}",
+                ga[r],
+                gb[r]
+            );
+        }
+        let (mut da, mut db) = (vec![0.0; n], vec![0.0; n]);
+        node.gradient(&x, &mut da);
+        interval.gradient(&x, &mut db);
+        let (ja, jb) = (dense_jacobian(&node, &x), dense_jacobian(&interval, &x));
+        let sigma = rng.uniform(0.5, 2.0);
+        let lambda: Vec<f64> = (0..m).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let ha = dense_hessian(&node, &x, sigma, &lambda, false);
+        let hb = dense_hessian(&interval, &x, sigma, &lambda, false);
+        for i in 0..n {
+            assert!(close(da[i], db[i], 1e-13), "gradient {i}");
+            for r in 0..m {
+                assert!(close(ja[r][i], jb[r][i], 1e-13), "jacobian ({r}, {i})");
+            }
+            for j in 0..n {
+                assert!(close(ha[i][j], hb[i][j], 1e-12), "hessian ({i}, {j})");
+            }
+        }
+        // The node form's Hessian has no entries between different nodes.
+        for (r, c) in node.hessian_structure() {
+            assert_eq!(r / 5, c / 5, "cross-node Hessian entry ({r}, {c})");
+        }
+        let hc = dense_hessian(&node, &x, sigma, &lambda, true);
+        for k in 0..nodes {
+            // Each node's block of the convexified Hessian is PSD: a Cholesky factorization of
+            // `block + 1e-9 I` succeeds ...
+            let block: Vec<Vec<f64>> = (0..5)
+                .map(|a| (0..5).map(|b| hc[5 * k + a][5 * k + b]).collect())
+                .collect();
+            let mut l = [[0.0f64; 5]; 5];
+            for a in 0..5 {
+                for b in 0..=a {
+                    let mut s = block[a][b] + if a == b { 1e-9 } else { 0.0 };
+                    s -= (0..b).map(|c| l[a][c] * l[b][c]).sum::<f64>();
+                    if a == b {
+                        assert!(s > 0.0, "node {k}: convexified block not PSD");
+                        l[a][a] = s.sqrt();
+                    } else {
+                        l[a][b] = s / l[b][b];
+                    }
+                }
+            }
+            // ... and has the exact block's Frobenius norm.
+            let frobenius = |h: &[Vec<f64>]| -> f64 {
+                (0..5)
+                    .flat_map(|a| (0..5).map(move |b| (a, b)))
+                    .map(|(a, b)| h[5 * k + a][5 * k + b].powi(2))
+                    .sum()
+            };
+            let (fc, fe) = (frobenius(&hc), frobenius(&ha));
+            assert!(close(fc, fe, 1e-10), "node {k}: |H|_F^2 {fc} vs {fe}");
+        }
+    }
+}

@@ -7,7 +7,18 @@
 //! u]`. Minimize `int u^2 dt` (trapezoidal rule) subject to the trapezoidal defects
 //! `x_{k+1} - x_k - h/2 (f(x_k, u_k) + f(x_{k+1}, u_{k+1})) = 0`, rest at the start, the pole
 //! upright (`theta = pi`) at rest at `q = d` at time `T`, `|u| <= u_max`, `|q| <= q_max`.
-//! Each element is one interval: ten variables, four defect rows and its share of the objective.
+//!
+//! Each element is one *grid point*, not one interval: node `k` reads its five variables,
+//! evaluates the dynamics `f(x_k, u_k)` once and adds its terms to the two defects it enters,
+//! `+x_k - h/2 f_k` to interval `k - 1`'s and `-x_k - h/2 f_k` to interval `k`'s, and its
+//! trapezoidal weight of the objective, `w_k h/2 u_k^2` (`w_k = 1` at the ends, 2 inside). The
+//! sum over nodes is the interval form's NLP term by term (the test `node_and_interval_forms_
+//! are_the_same_nlp` compares values, Jacobian and Hessian with a literal interval
+//! implementation). Why: the Lagrangian is a sum of per-node functions, so the interval element's
+//! Hessian pass (six seeded variables, `Dual2` carrying a 6x6 matrix through both nodes'
+//! dynamics) computed a block of which the cross-node half is zero; the node element seeds
+//! three (`theta`, `dtheta`, `u`), evaluates each node's dynamics once instead of twice, and
+//! its Hessian structure has no cross-node entries (6 per node instead of ~15).
 
 use crate::ad::{Dependence, Elements};
 use num_dual::DualNum;
@@ -114,35 +125,55 @@ impl Elements for CartPole {
         lower.fill(0.0);
         upper.fill(0.0);
     }
+    /// One element per grid point (see the module docs).
     fn num_elements(&self) -> usize {
-        self.nodes - 1
+        self.nodes
     }
-    fn element_variables(&self, e: usize) -> Vec<usize> {
-        (e * VARS_PER_NODE..(e + 2) * VARS_PER_NODE).collect()
+    fn element_variables(&self, k: usize) -> Vec<usize> {
+        (k * VARS_PER_NODE..(k + 1) * VARS_PER_NODE).collect()
     }
-    fn element_constraints(&self, e: usize) -> Vec<usize> {
-        (4 * e..4 * e + 4).collect()
+    /// The defect rows of interval `k - 1` (node `k` is its right end), then those of interval
+    /// `k` (its left end); the first and the last node enter one interval only.
+    fn element_constraints(&self, k: usize) -> Vec<usize> {
+        let first = 4 * k.saturating_sub(1);
+        let last = 4 * k.min(self.nodes - 2) + 4;
+        (first..last).collect()
     }
-    /// Per node `[q, theta, dq, dtheta, u]`: the cart position and velocity enter the defects
-    /// with constant coefficients only (`Additive`), so the Hessian pass is seeded on the six
-    /// others (one second-order pass instead of three block passes).
-    fn element_dependence(&self, _e: usize) -> Vec<Dependence> {
+    /// `[q, theta, dq, dtheta, u]`: the cart position and velocity enter the defects with
+    /// constant coefficients only (`Additive`), so the Hessian pass is seeded on the other
+    /// three (`u` is `Nonlinear` because of `u^2` in the objective).
+    fn element_dependence(&self, _k: usize) -> Vec<Dependence> {
         use Dependence::{Additive, Nonlinear};
-        let node = [Additive, Nonlinear, Additive, Nonlinear, Nonlinear];
-        node.iter().chain(node.iter()).copied().collect()
+        vec![Additive, Nonlinear, Additive, Nonlinear, Nonlinear]
     }
     fn eval_element<D: DualNum<Primitive = f64> + Copy>(
         &self,
-        _e: usize,
+        k: usize,
         x: &[D],
         constraints: &mut [D],
     ) -> D {
-        let h = self.step();
-        let (a, b) = (&x[..VARS_PER_NODE], &x[VARS_PER_NODE..]);
-        let (fa, fb) = (self.dynamics(a), self.dynamics(b));
-        for r in 0..4 {
-            constraints[r] = b[r] - a[r] - (fa[r] + fb[r]) * (0.5 * h);
+        let half_h = 0.5 * self.step();
+        let f = self.dynamics(x);
+        let mut rows = constraints.chunks_exact_mut(4);
+        if k > 0 {
+            // Right end of interval k - 1: `+x_k - h/2 f_k`.
+            let c = rows.next().expect("rows of interval k - 1");
+            for r in 0..4 {
+                c[r] = x[r] - f[r] * half_h;
+            }
         }
-        (a[4] * a[4] + b[4] * b[4]) * (0.5 * h)
+        if k + 1 < self.nodes {
+            // Left end of interval k: `-x_k - h/2 f_k`.
+            let c = rows.next().expect("rows of interval k");
+            for r in 0..4 {
+                c[r] = -x[r] - f[r] * half_h;
+            }
+        }
+        let weight = if k == 0 || k + 1 == self.nodes {
+            1.0
+        } else {
+            2.0
+        };
+        x[4] * x[4] * (half_h * weight)
     }
 }
