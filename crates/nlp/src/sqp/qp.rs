@@ -14,6 +14,14 @@
 //! `g_l - g - t <= J d <= g_u - g + t` with cost `rho * sum t`. With the objective gradient set
 //! to zero it becomes the *feasibility* QP used to steer the penalty and detect infeasibility.
 //!
+//! An equality row `J_i d = b_i` is elastic as `J_i d - b_i = p_i - q_i`, `p_i, q_i >= 0`, cost
+//! `rho (p_i + q_i)`; eliminating `q_i = p_i - (J_i d - b_i)` leaves one inequality row holding
+//! `J_i` once, `J_i d - p_i <= b_i`, the bound `p_i >= 0`, and the cost `2 rho p_i - rho J_i d`
+//! (plus a constant). The same QP as the two rows `-t_i <= J_i d - b_i <= t_i`, which put the
+//! Jacobian into the constraint matrix twice; Clarabel's copies of it and the factor fill
+//! between the two rows were the largest part of a large solve's memory. Its multiplier is
+//! `lambda_i = y_i - rho` (`y_i` of the row) and `q_i` is the row's slack.
+//!
 //! A variable whose bounds are equal (a fixed variable) gets one row `d_j = x_l - x` in the
 //! zero cone instead of two opposite inequalities: two inequality rows with the same
 //! right-hand side leave the interior-point method no strict interior in that coordinate, and
@@ -44,6 +52,13 @@ enum Row {
     BoundUpper(usize),
     BoundLower(usize),
     Slack(usize),
+    /// An elastic equality: `J_i d - p_i <= b_i` (see the module docs), `p_i` in column `n + i`.
+    ElasticEquality(usize),
+}
+
+/// Whether constraint bounds `[lo, hi]` make an equality row.
+fn is_equality(lo: f64, hi: f64) -> bool {
+    lo == hi && is_finite_bound(lo)
 }
 
 /// Whether bounds `[lo, hi]` fix a variable (see the module docs).
@@ -259,6 +274,10 @@ impl QpBuilder {
             if eq && !elastic {
                 continue;
             }
+            if elastic && is_equality(self.g_lower[i], self.g_upper[i]) {
+                rows.push(Row::ElasticEquality(i));
+                continue;
+            }
             if is_finite_bound(self.g_upper[i]) {
                 rows.push(Row::Upper(i));
             }
@@ -278,14 +297,9 @@ impl QpBuilder {
             }
         }
         if elastic {
-            // `t_i >= 0` is implied for an equality row by its two rows
-            // `-t_i <= J_i d - b_i <= t_i`: only inequality rows need it. Equalities are most
-            // rows of a collocation NLP, so this takes `m` rows (a fifth of the KKT system of
-            // the cart-pole's elastic QP) out of every interior-point factorization.
+            // `t_i >= 0` (`p_i >= 0` of an equality row).
             for i in 0..m {
-                if self.g_lower[i] != self.g_upper[i] {
-                    rows.push(Row::Slack(i));
-                }
+                rows.push(Row::Slack(i));
             }
         }
         // Which A rows each constraint row i maps to, with sign.
@@ -304,6 +318,10 @@ impl QpBuilder {
                     if elastic {
                         entries.push((r, n + i, CONSTANT, -1.0));
                     }
+                }
+                Row::ElasticEquality(i) => {
+                    row_of[i].push((r, 1.0));
+                    entries.push((r, n + i, CONSTANT, -1.0));
                 }
                 Row::BoundUpper(j) | Row::Fixed(j) => entries.push((r, j, CONSTANT, 1.0)),
                 Row::BoundLower(j) => entries.push((r, j, CONSTANT, -1.0)),
@@ -369,12 +387,23 @@ impl QpBuilder {
         }
         if let Some(rho) = rho {
             q[n..].fill(rho);
+            // Elastic equalities: `2 rho p_i - rho J_i d` (see the module docs).
+            for i in 0..m {
+                if is_equality(gl[i], gu[i]) {
+                    q[n + i] = 2.0 * rho;
+                }
+            }
+            for (k, &v) in input.jac.iter().enumerate() {
+                if is_equality(gl[self.jac_rows[k]], gu[self.jac_rows[k]]) {
+                    q[self.jac_cols[k]] -= rho * v;
+                }
+            }
         }
         let b: Vec<f64> = form
             .rows
             .iter()
             .map(|row| match *row {
-                Row::Equality(i) => gl[i] - input.g[i],
+                Row::Equality(i) | Row::ElasticEquality(i) => gl[i] - input.g[i],
                 Row::Upper(i) => gu[i] - input.g[i],
                 Row::Lower(i) => input.g[i] - gl[i],
                 Row::BoundUpper(j) => xu[j] - input.x[j],
@@ -444,6 +473,7 @@ impl QpBuilder {
             let y = sol.z[r];
             match *row {
                 Row::Equality(i) | Row::Upper(i) => lambda[i] += y,
+                Row::ElasticEquality(i) => lambda[i] += y - rho.unwrap_or(0.0),
                 Row::Lower(i) => lambda[i] -= y,
                 Row::BoundUpper(j) | Row::Fixed(j) => z[j] += y,
                 Row::BoundLower(j) => z[j] -= y,
@@ -452,7 +482,14 @@ impl QpBuilder {
         }
         let d = sol.x[..n].to_vec();
         let t = if rho.is_some() {
-            sol.x[n..].iter().map(|v| v.max(0.0)).collect()
+            let mut t: Vec<f64> = sol.x[n..].iter().map(|v| v.max(0.0)).collect();
+            // An elastic equality's violation is `p_i + q_i`, `q_i` the slack of its row.
+            for (r, row) in form.rows.iter().enumerate() {
+                if let Row::ElasticEquality(i) = *row {
+                    t[i] += sol.s[r].max(0.0);
+                }
+            }
+            t
         } else {
             vec![]
         };
