@@ -88,7 +88,7 @@ fn with_buffer<T: Copy, R>(len: usize, init: T, f: impl FnOnce(&mut [T]) -> R) -
 
 /// `hess_pos` entry of a local pair that involves an [`Dependence::Additive`] variable: not in
 /// the Hessian structure.
-const ADDITIVE: usize = usize::MAX;
+const ADDITIVE: u32 = u32::MAX;
 
 /// Splits local variable indices into `ceil(len / BLOCK)` consecutive blocks of widths as even
 /// as possible (12 = 6 + 6, 15 = 8 + 7, 21 = 7 + 7 + 7): dual numbers sized to the blocks cost
@@ -101,6 +101,18 @@ fn split_blocks(vars: &[usize]) -> Vec<&[usize]> {
     let (base, rem) = (vars.len() / nb, vars.len() % nb);
     let start = |i: usize| i * base + i.min(rem);
     (0..nb).map(|i| &vars[start(i)..start(i + 1)]).collect()
+}
+
+/// An index of the Jacobian or Hessian structure as `u32`.
+///
+/// # Panics
+/// Beyond `u32::MAX - 1` entries or variables (a problem of that size does not fit in memory
+/// here anyway).
+fn to_u32(i: usize) -> u32 {
+    u32::try_from(i)
+        .ok()
+        .filter(|&v| v != u32::MAX)
+        .expect("structure indices below 2^32 - 1")
 }
 
 /// What one Hessian pass over element `e` (with `k` local variables) evaluates at.
@@ -135,15 +147,17 @@ pub struct AutoDiff<E: Elements> {
     vars: Vec<usize>,
     con_ptr: Vec<usize>,
     cons: Vec<usize>,
-    jac_structure: Vec<(usize, usize)>,
+    /// Index arrays of the size of the Jacobian and Hessian are `u32` (checked at
+    /// construction): they live as long as the problem, so through every QP's memory peak.
+    jac_structure: Vec<(u32, u32)>,
     /// Per element (offset `jac_ptr[e]`), the value index of local entry `(r, v)` at `r * k + v`.
     jac_ptr: Vec<usize>,
-    jac_pos: Vec<usize>,
-    hess_structure: Vec<(usize, usize)>,
+    jac_pos: Vec<u32>,
+    hess_structure: Vec<(u32, u32)>,
     /// Per element (offset `hess_ptr[e]`), the value index of local pair `a >= b` at
     /// `a (a + 1) / 2 + b`.
     hess_ptr: Vec<usize>,
-    hess_pos: Vec<usize>,
+    hess_pos: Vec<u32>,
     max_vars: usize,
     max_cons: usize,
     /// Offsets of each element's dense `k x k` block in the Hessian cache.
@@ -213,9 +227,9 @@ impl<E: Elements> AutoDiff<E> {
                     let next = jac_structure.len();
                     let idx = *jac_map.entry((r, v)).or_insert(next);
                     if idx == next {
-                        jac_structure.push((r, v));
+                        jac_structure.push((to_u32(r), to_u32(v)));
                     }
-                    jac_pos.push(idx);
+                    jac_pos.push(to_u32(idx));
                 }
             }
             let dep = elements.element_dependence(e);
@@ -245,9 +259,9 @@ impl<E: Elements> AutoDiff<E> {
                     let next = hess_structure.len();
                     let idx = *hess_map.entry(key).or_insert(next);
                     if idx == next {
-                        hess_structure.push(key);
+                        hess_structure.push((to_u32(key.0), to_u32(key.1)));
                     }
-                    hess_pos.push(idx);
+                    hess_pos.push(to_u32(idx));
                 }
             }
             max_vars = max_vars.max(ev.len());
@@ -267,15 +281,15 @@ impl<E: Elements> AutoDiff<E> {
             &mut con_ptr,
             &mut cons,
             &mut jac_ptr,
-            &mut jac_pos,
             &mut hess_ptr,
-            &mut hess_pos,
             &mut seed_ptr,
             &mut seed_vars,
             &mut seed_sorted,
         ] {
             v.shrink_to_fit();
         }
+        jac_pos.shrink_to_fit();
+        hess_pos.shrink_to_fit();
         jac_structure.shrink_to_fit();
         hess_structure.shrink_to_fit();
         let mut block_ptr = vec![0];
@@ -388,7 +402,7 @@ impl<E: Elements> AutoDiff<E> {
                     for r in 0..nc {
                         if let Some(d) = c4[r].eps.0 {
                             for l in 0..k {
-                                j[jp[r * k + l]] += d[l];
+                                j[jp[r * k + l] as usize] += d[l];
                             }
                         }
                     }
@@ -415,7 +429,7 @@ impl<E: Elements> AutoDiff<E> {
                         for r in 0..nc {
                             if let Some(d) = c8[r].eps.0 {
                                 for l in b0..b1 {
-                                    j[jp[r * k + l]] += d[l - b0];
+                                    j[jp[r * k + l] as usize] += d[l - b0];
                                 }
                             }
                         }
@@ -653,6 +667,7 @@ impl<E: Elements> AutoDiff<E> {
             for b in 0..=a {
                 let pos = hp[a * (a + 1) / 2 + b];
                 if pos != ADDITIVE {
+                    let pos = pos as usize;
                     values[pos] += h[a * k + b];
                 }
             }
@@ -686,7 +701,10 @@ impl<E: Elements> Problem for AutoDiff<E> {
         self.eval_f64(x, Some(values))
     }
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        self.jac_structure.clone()
+        self.jac_structure
+            .iter()
+            .map(|&(r, c)| (r as usize, c as usize))
+            .collect()
     }
     fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
         self.eval_first(x, None, Some(values))
@@ -695,7 +713,10 @@ impl<E: Elements> Problem for AutoDiff<E> {
         self.eval_first(x, Some(gradient), Some(jacobian))
     }
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        self.hess_structure.clone()
+        self.hess_structure
+            .iter()
+            .map(|&(r, c)| (r as usize, c as usize))
+            .collect()
     }
     fn hessian_values(&self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) {
         values.fill(0.0);

@@ -56,6 +56,12 @@ enum Row {
     ElasticEquality(usize),
 }
 
+fn to_u32(v: &[usize]) -> Vec<u32> {
+    v.iter()
+        .map(|&i| u32::try_from(i).expect("structure indices below 2^32"))
+        .collect()
+}
+
 /// Whether constraint bounds `[lo, hi]` make an equality row.
 fn is_equality(lo: f64, hi: f64) -> bool {
     lo == hi && is_finite_bound(lo)
@@ -215,10 +221,11 @@ pub struct QpBuilder {
     x_upper: Vec<f64>,
     g_lower: Vec<f64>,
     g_upper: Vec<f64>,
-    jac_rows: Vec<usize>,
-    jac_cols: Vec<usize>,
-    hess_rows: Vec<usize>,
-    hess_cols: Vec<usize>,
+    /// The structures as `u32` (the caller's `usize` copies are alive too).
+    jac_rows: Vec<u32>,
+    jac_cols: Vec<u32>,
+    hess_rows: Vec<u32>,
+    hess_cols: Vec<u32>,
     pub solves: usize,
     pub interior_point_iterations: usize,
 }
@@ -244,10 +251,10 @@ impl QpBuilder {
             x_upper: x_upper.to_vec(),
             g_lower: g_lower.to_vec(),
             g_upper: g_upper.to_vec(),
-            jac_rows: jac_rows.to_vec(),
-            jac_cols: jac_cols.to_vec(),
-            hess_rows: hess_rows.to_vec(),
-            hess_cols: hess_cols.to_vec(),
+            jac_rows: to_u32(jac_rows),
+            jac_cols: to_u32(jac_cols),
+            hess_rows: to_u32(hess_rows),
+            hess_cols: to_u32(hess_cols),
             solves: 0,
             interior_point_iterations: 0,
         }
@@ -329,14 +336,17 @@ impl QpBuilder {
             }
         }
         for k in 0..self.jac_rows.len() {
-            for &(r, sign) in &row_of[self.jac_rows[k]] {
-                entries.push((r, self.jac_cols[k], k, sign));
+            for &(r, sign) in &row_of[self.jac_rows[k] as usize] {
+                entries.push((r, self.jac_cols[k] as usize, k, sign));
             }
         }
         let num_qp_vars = if elastic { n + m } else { n };
         let a = Pattern::build(rows.len(), num_qp_vars, entries);
         let mut p_entries: Vec<(usize, usize, usize, f64)> = (0..self.hess_rows.len())
-            .map(|k| (self.hess_cols[k], self.hess_rows[k], k, 1.0))
+            .map(|k| {
+                let (r, c) = (self.hess_rows[k] as usize, self.hess_cols[k] as usize);
+                (c, r, k, 1.0)
+            })
             .collect();
         for j in 0..n {
             p_entries.push((j, j, CONSTANT, 0.0));
@@ -394,8 +404,9 @@ impl QpBuilder {
                 }
             }
             for (k, &v) in input.jac.iter().enumerate() {
-                if is_equality(gl[self.jac_rows[k]], gu[self.jac_rows[k]]) {
-                    q[self.jac_cols[k]] -= rho * v;
+                let i = self.jac_rows[k] as usize;
+                if is_equality(gl[i], gu[i]) {
+                    q[self.jac_cols[k] as usize] -= rho * v;
                 }
             }
         }
