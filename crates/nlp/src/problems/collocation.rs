@@ -12,13 +12,17 @@
 //! evaluates the dynamics `f(x_k, u_k)` once and adds its terms to the two defects it enters,
 //! `+x_k - h/2 f_k` to interval `k - 1`'s and `-x_k - h/2 f_k` to interval `k`'s, and its
 //! trapezoidal weight of the objective, `w_k h/2 u_k^2` (`w_k = 1` at the ends, 2 inside). The
-//! sum over nodes is the interval form's NLP term by term (the test `node_and_interval_forms_
-//! are_the_same_nlp` compares values, Jacobian and Hessian with a literal interval
-//! implementation). Why: the Lagrangian is a sum of per-node functions, so the interval element's
+//! sum over nodes is the interval form's NLP term by term (the test
+//! `node_and_interval_forms_of_the_cart_pole_are_the_same_nlp` in `tests/ad.rs` compares values,
+//! Jacobian and Hessian with a literal interval implementation).
+//!
+//! Why per node: the Lagrangian is a sum of per-node functions, so the interval element's
 //! Hessian pass (six seeded variables, `Dual2` carrying a 6x6 matrix through both nodes'
-//! dynamics) computed a block of which the cross-node half is zero; the node element seeds
-//! three (`theta`, `dtheta`, `u`), evaluates each node's dynamics once instead of twice, and
-//! its Hessian structure has no cross-node entries (6 per node instead of ~15).
+//! dynamics) computed a block whose cross-node half is zero; the node element seeds three
+//! (`theta`, `dtheta`, `u`), evaluates each node's dynamics once instead of twice, and its
+//! Hessian structure has no cross-node entries (6 per node instead of ~15). The AD Hessian at
+//! 100k variables went from 95 to 16 ms CPU per evaluation (CasADi's: 44-47 ms; issue 12
+//! note, `cargo bench -p motus-nlp -- --hessian`).
 
 use crate::ad::{Dependence, Elements};
 use num_dual::DualNum;
