@@ -14,6 +14,14 @@
 //! `g_l - g - t <= J d <= g_u - g + t` with cost `rho * sum t`. With the objective gradient set
 //! to zero it becomes the *feasibility* QP used to steer the penalty and detect infeasibility.
 //!
+//! An equality row `J_i d = b_i` is elastic as `J_i d - b_i = p_i - q_i`, `p_i, q_i >= 0`, cost
+//! `rho (p_i + q_i)`; eliminating `q_i = p_i - (J_i d - b_i)` leaves one inequality row holding
+//! `J_i` once, `J_i d - p_i <= b_i`, the bound `p_i >= 0`, and the cost `2 rho p_i - rho J_i d`
+//! (plus a constant). The same QP as the two rows `-t_i <= J_i d - b_i <= t_i`, which put the
+//! Jacobian into the constraint matrix twice; Clarabel's copies of it and the factor fill
+//! between the two rows were the largest part of a large solve's memory. Its multiplier is
+//! `lambda_i = y_i - rho` (`y_i` of the row) and `q_i` is the row's slack.
+//!
 //! A variable whose bounds are equal (a fixed variable) gets one row `d_j = x_l - x` in the
 //! zero cone instead of two opposite inequalities: two inequality rows with the same
 //! right-hand side leave the interior-point method no strict interior in that coordinate, and
@@ -44,6 +52,19 @@ enum Row {
     BoundUpper(usize),
     BoundLower(usize),
     Slack(usize),
+    /// An elastic equality: `J_i d - p_i <= b_i` (see the module docs), `p_i` in column `n + i`.
+    ElasticEquality(usize),
+}
+
+fn to_u32(v: &[usize]) -> Vec<u32> {
+    v.iter()
+        .map(|&i| u32::try_from(i).expect("structure indices below 2^32"))
+        .collect()
+}
+
+/// Whether constraint bounds `[lo, hi]` make an equality row.
+fn is_equality(lo: f64, hi: f64) -> bool {
+    lo == hi && is_finite_bound(lo)
 }
 
 /// Whether bounds `[lo, hi]` fix a variable (see the module docs).
@@ -200,10 +221,11 @@ pub struct QpBuilder {
     x_upper: Vec<f64>,
     g_lower: Vec<f64>,
     g_upper: Vec<f64>,
-    jac_rows: Vec<usize>,
-    jac_cols: Vec<usize>,
-    hess_rows: Vec<usize>,
-    hess_cols: Vec<usize>,
+    /// The structures as `u32` (the caller's `usize` copies are alive too).
+    jac_rows: Vec<u32>,
+    jac_cols: Vec<u32>,
+    hess_rows: Vec<u32>,
+    hess_cols: Vec<u32>,
     pub solves: usize,
     pub interior_point_iterations: usize,
 }
@@ -229,10 +251,10 @@ impl QpBuilder {
             x_upper: x_upper.to_vec(),
             g_lower: g_lower.to_vec(),
             g_upper: g_upper.to_vec(),
-            jac_rows: jac_rows.to_vec(),
-            jac_cols: jac_cols.to_vec(),
-            hess_rows: hess_rows.to_vec(),
-            hess_cols: hess_cols.to_vec(),
+            jac_rows: to_u32(jac_rows),
+            jac_cols: to_u32(jac_cols),
+            hess_rows: to_u32(hess_rows),
+            hess_cols: to_u32(hess_cols),
             solves: 0,
             interior_point_iterations: 0,
         }
@@ -259,6 +281,10 @@ impl QpBuilder {
             if eq && !elastic {
                 continue;
             }
+            if elastic && is_equality(self.g_lower[i], self.g_upper[i]) {
+                rows.push(Row::ElasticEquality(i));
+                continue;
+            }
             if is_finite_bound(self.g_upper[i]) {
                 rows.push(Row::Upper(i));
             }
@@ -278,14 +304,9 @@ impl QpBuilder {
             }
         }
         if elastic {
-            // `t_i >= 0` is implied for an equality row by its two rows
-            // `-t_i <= J_i d - b_i <= t_i`: only inequality rows need it. Equalities are most
-            // rows of a collocation NLP, so this takes `m` rows (a fifth of the KKT system of
-            // the cart-pole's elastic QP) out of every interior-point factorization.
+            // `t_i >= 0` (`p_i >= 0` of an equality row).
             for i in 0..m {
-                if self.g_lower[i] != self.g_upper[i] {
-                    rows.push(Row::Slack(i));
-                }
+                rows.push(Row::Slack(i));
             }
         }
         // Which A rows each constraint row i maps to, with sign.
@@ -305,20 +326,27 @@ impl QpBuilder {
                         entries.push((r, n + i, CONSTANT, -1.0));
                     }
                 }
+                Row::ElasticEquality(i) => {
+                    row_of[i].push((r, 1.0));
+                    entries.push((r, n + i, CONSTANT, -1.0));
+                }
                 Row::BoundUpper(j) | Row::Fixed(j) => entries.push((r, j, CONSTANT, 1.0)),
                 Row::BoundLower(j) => entries.push((r, j, CONSTANT, -1.0)),
                 Row::Slack(i) => entries.push((r, n + i, CONSTANT, -1.0)),
             }
         }
         for k in 0..self.jac_rows.len() {
-            for &(r, sign) in &row_of[self.jac_rows[k]] {
-                entries.push((r, self.jac_cols[k], k, sign));
+            for &(r, sign) in &row_of[self.jac_rows[k] as usize] {
+                entries.push((r, self.jac_cols[k] as usize, k, sign));
             }
         }
         let num_qp_vars = if elastic { n + m } else { n };
         let a = Pattern::build(rows.len(), num_qp_vars, entries);
         let mut p_entries: Vec<(usize, usize, usize, f64)> = (0..self.hess_rows.len())
-            .map(|k| (self.hess_cols[k], self.hess_rows[k], k, 1.0))
+            .map(|k| {
+                let (r, c) = (self.hess_rows[k] as usize, self.hess_cols[k] as usize);
+                (c, r, k, 1.0)
+            })
             .collect();
         for j in 0..n {
             p_entries.push((j, j, CONSTANT, 0.0));
@@ -369,12 +397,24 @@ impl QpBuilder {
         }
         if let Some(rho) = rho {
             q[n..].fill(rho);
+            // Elastic equalities: `2 rho p_i - rho J_i d` (see the module docs).
+            for i in 0..m {
+                if is_equality(gl[i], gu[i]) {
+                    q[n + i] = 2.0 * rho;
+                }
+            }
+            for (k, &v) in input.jac.iter().enumerate() {
+                let i = self.jac_rows[k] as usize;
+                if is_equality(gl[i], gu[i]) {
+                    q[self.jac_cols[k] as usize] -= rho * v;
+                }
+            }
         }
         let b: Vec<f64> = form
             .rows
             .iter()
             .map(|row| match *row {
-                Row::Equality(i) => gl[i] - input.g[i],
+                Row::Equality(i) | Row::ElasticEquality(i) => gl[i] - input.g[i],
                 Row::Upper(i) => gu[i] - input.g[i],
                 Row::Lower(i) => input.g[i] - gl[i],
                 Row::BoundUpper(j) => xu[j] - input.x[j],
@@ -444,6 +484,7 @@ impl QpBuilder {
             let y = sol.z[r];
             match *row {
                 Row::Equality(i) | Row::Upper(i) => lambda[i] += y,
+                Row::ElasticEquality(i) => lambda[i] += y - rho.unwrap_or(0.0),
                 Row::Lower(i) => lambda[i] -= y,
                 Row::BoundUpper(j) | Row::Fixed(j) => z[j] += y,
                 Row::BoundLower(j) => z[j] -= y,
@@ -452,7 +493,14 @@ impl QpBuilder {
         }
         let d = sol.x[..n].to_vec();
         let t = if rho.is_some() {
-            sol.x[n..].iter().map(|v| v.max(0.0)).collect()
+            let mut t: Vec<f64> = sol.x[n..].iter().map(|v| v.max(0.0)).collect();
+            // An elastic equality's violation is `p_i + q_i`, `q_i` the slack of its row.
+            for (r, row) in form.rows.iter().enumerate() {
+                if let Row::ElasticEquality(i) = *row {
+                    t[i] += sol.s[r].max(0.0);
+                }
+            }
+            t
         } else {
             vec![]
         };
