@@ -16,7 +16,7 @@ use crate::problem::PostureProblem;
 use crate::starts::near;
 use crate::watch::Watched;
 use motus_nlp::ad::AutoDiff;
-use motus_nlp::{Iteration, Settings, Solution, Start, Status};
+use motus_nlp::{Globalization, Iteration, Settings, Solution, Start, Status};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock, mpsc};
 use std::time::Instant;
@@ -194,6 +194,13 @@ fn run_one(
             Role::Rescue => MAX_ITERATIONS_RESCUE_START,
         },
         hessian: shared.options.hessian,
+        // The l1 merit, not the solver's default filter: the posture NLP is small and dense,
+        // every posture table and clinical case was measured with the l1 merit, and its
+        // elastic mode proves infeasibility where the filter (which has no restoration phase)
+        // runs to the iteration limit (the severe-contracture case of the browser test: knees
+        // -60, hips -40, ankles -20 deg, free feet). The filter pays on the large collocation
+        // NLPs of the movement models.
+        globalization: Globalization::L1Merit,
         ..Settings::default()
     };
     if let Some(limit) = shared.time_limit {

@@ -130,14 +130,9 @@ fn equilibrium_of_body_and_every_joint_recomputed_independently() {
         ("asymmetric", asymmetric(), asymmetric_result()),
     ] {
         let res = virtual_work_residuals(&a, r);
-        // The SQP stops at a scaled KKT residual of 1e-8; with the rows scaled by their largest
-        // Jacobian entry that lets unscaled residuals of a few 1e-6 N m through (measured: 1.6e-6
-        // N m in the asymmetric case with the filter line search, 6e-11 scaled KKT with the l1
-        // merit's two extra iterations). 1e-5 N m is 1e-7 of the joint moments' scale, far below
-        // any error in the model, and far above round-off.
         for (j, v) in res.iter().enumerate() {
             assert!(
-                v.abs() < 1e-5,
+                v.abs() < 1e-6,
                 "{name}: residual of {} = {v:e}",
                 COORDINATES[j]
             );
