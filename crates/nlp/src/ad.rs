@@ -587,20 +587,22 @@ impl<E: Elements> AutoDiff<E> {
         dispatch!(4, 5, 6, 7, 8)
     }
 
-    /// One `Dual2SVec64<N>` pass seeding the local variables `seeded` (`len <= N`): writes
-    /// their block of the element's Lagrangian Hessian.
-    fn diagonal_block_n<const N: usize>(&self, pass: &Pass, seeded: &[usize], h: &mut [f64]) {
-        debug_assert!(seeded.len() <= N);
+    /// The element's Lagrangian `sigma f_e + sum_r lambda_r c_{e,r}` at `pass.x` in the dual
+    /// type `D`, after `seed` has set the derivative directions of the local variables; the
+    /// local buffers live on the stack ([`with_buffer`]).
+    fn element_lagrangian<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        pass: &Pass,
+        seed: impl FnOnce(&mut [D]),
+    ) -> D {
         let ev = self.element_vars(pass.e);
         let ec = self.element_cons(pass.e);
-        let zero = Dual2SVec64::<N>::from_re(0.0);
-        let lag = with_buffer(ev.len(), zero, |xd| {
+        let zero = D::from(0.0);
+        with_buffer(ev.len(), zero, |xd| {
             for (xl, &v) in xd.iter_mut().zip(ev) {
-                *xl = Dual2SVec64::<N>::from_re(pass.x[v]);
+                *xl = D::from(pass.x[v]);
             }
-            for (d, &l) in seeded.iter().enumerate() {
-                xd[l] = xd[l].derivative(d);
-            }
+            seed(xd);
             with_buffer(ec.len(), zero, |cd| {
                 let mut lag = self.elements.eval_element(pass.e, xd, cd) * pass.sigma;
                 for (c, &r) in cd.iter().zip(ec) {
@@ -608,6 +610,17 @@ impl<E: Elements> AutoDiff<E> {
                 }
                 lag
             })
+        })
+    }
+
+    /// One `Dual2SVec64<N>` pass seeding the local variables `seeded` (`len <= N`): writes
+    /// their block of the element's Lagrangian Hessian.
+    fn diagonal_block_n<const N: usize>(&self, pass: &Pass, seeded: &[usize], h: &mut [f64]) {
+        debug_assert!(seeded.len() <= N);
+        let lag = self.element_lagrangian(pass, |xd: &mut [Dual2SVec64<N>]| {
+            for (d, &l) in seeded.iter().enumerate() {
+                xd[l] = xd[l].derivative(d);
+            }
         });
         if let Some(m) = lag.v2.0 {
             let k = pass.k;
@@ -629,26 +642,13 @@ impl<E: Elements> AutoDiff<E> {
         h: &mut [f64],
     ) {
         debug_assert!(bi.len() <= N && bj.len() <= M);
-        let ev = self.element_vars(pass.e);
-        let ec = self.element_cons(pass.e);
-        let zero = HyperDualSVec64::<N, M>::from_re(0.0);
-        let lag = with_buffer(ev.len(), zero, |xd| {
-            for (xl, &v) in xd.iter_mut().zip(ev) {
-                *xl = HyperDualSVec64::<N, M>::from_re(pass.x[v]);
-            }
+        let lag = self.element_lagrangian(pass, |xd: &mut [HyperDualSVec64<N, M>]| {
             for (d, &l) in bi.iter().enumerate() {
                 xd[l] = xd[l].derivative1(d);
             }
             for (d, &l) in bj.iter().enumerate() {
                 xd[l] = xd[l].derivative2(d);
             }
-            with_buffer(ec.len(), zero, |cd| {
-                let mut lag = self.elements.eval_element(pass.e, xd, cd) * pass.sigma;
-                for (c, &r) in cd.iter().zip(ec) {
-                    lag += *c * pass.lambda[r];
-                }
-                lag
-            })
         });
         if let Some(m) = lag.eps1eps2.0 {
             let k = pass.k;

@@ -270,11 +270,16 @@ impl StrengthValue {
 /// MMT grade (0-5, fractions interpolated linearly) to strength factor; see the module docs for
 /// the table and its sources (Dvir 1997; Beasley 1961).
 pub fn grade_to_strength_factor(grade: f64) -> f64 {
-    const FACTOR: [f64; 6] = [0.0, 0.01, 0.03, 0.10, 0.40, 1.0];
+    interpolate_grade(&[0.0, 0.01, 0.03, 0.10, 0.40, 1.0], grade)
+}
+
+/// The strength factor of `grade` (0-5, validated) from the factors of the whole grades 0-5,
+/// linearly between them.
+pub fn interpolate_grade(factors: &[f64; 6], grade: f64) -> f64 {
     let g = grade.clamp(0.0, 5.0);
     let i = (g.floor() as usize).min(4);
     let t = g - i as f64;
-    FACTOR[i] + t * (FACTOR[i + 1] - FACTOR[i])
+    factors[i] + t * (factors[i + 1] - factors[i])
 }
 
 /// Strength of the ten muscle functions of one side (each an MMT grade or `{"percent": P}`;

@@ -30,7 +30,7 @@
 //! MVC to the number of raises) is taken halfway between the grade-3 anchor and normal, our
 //! choice. Grades 0-2 keep the generic factors (grade 2 is tested with the body weight removed).
 
-use crate::assessment::reference;
+use crate::assessment::{interpolate_grade, reference};
 use crate::curves::{LegCoord, PERONEI, max_moment};
 
 /// The gait2392 plantarflexor groups (0-based): gastrocnemius, the rest of group 3, peronei.
@@ -88,12 +88,14 @@ pub fn grade_3_anchor(full_raise_deg: f64) -> f64 {
 /// scale to a strength factor: 0, 0.01, 0.03 for grades 0-2 (as the generic table), the
 /// computed anchor `s3` for grade 3, `(s3 + 1) / 2` for grade 4, 1 for grade 5.
 pub fn heel_raise_grade_to_strength_factor(grade: f64, full_raise_deg: f64) -> f64 {
-    let s3 = grade_3_anchor(full_raise_deg).min(1.0);
-    let factor = [0.0, 0.01, 0.03, s3, 0.5 * (s3 + 1.0), 1.0];
-    let g = grade.clamp(0.0, 5.0);
-    let i = (g.floor() as usize).min(4);
-    let t = g - i as f64;
-    factor[i] + t * (factor[i + 1] - factor[i])
+    // The anchor (a scan of the capacity curves) only between grades 2 and 5: the default
+    // grade 5 and the low grades, built into every posture problem, do not need it.
+    let s3 = if grade > 2.0 && grade < 5.0 {
+        grade_3_anchor(full_raise_deg).min(1.0)
+    } else {
+        0.0
+    };
+    interpolate_grade(&[0.0, 0.01, 0.03, s3, 0.5 * (s3 + 1.0), 1.0], grade)
 }
 
 #[cfg(test)]

@@ -682,11 +682,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                         );
                     }
                     delta = if delta == 0.0 {
-                        if self.last_delta > 0.0 {
-                            self.last_delta / 3.0
-                        } else {
-                            1e-4 * diag_scale
-                        }
+                        self.first_shift(diag_scale)
                     } else {
                         delta * 4.0
                     };
@@ -717,11 +713,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                         eprintln!("     eqp: failed (delta {delta:.1e})");
                     }
                     delta = if delta == 0.0 {
-                        if self.last_delta > 0.0 {
-                            self.last_delta / 3.0
-                        } else {
-                            1e-4 * diag_scale
-                        }
+                        self.first_shift(diag_scale)
                     } else {
                         delta * 10.0
                     };
@@ -753,6 +745,16 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             eprintln!("     eqp gave up after {solves} solves (delta {delta:.1e})");
         }
         None
+    }
+
+    /// The first inertia-correction shift of an EQP attempt: a third of the last iteration's
+    /// (the shift needed falls as the iterates converge), else `1e-4` of the mean diagonal.
+    fn first_shift(&self, diag_scale: f64) -> f64 {
+        if self.last_delta > 0.0 {
+            self.last_delta / 3.0
+        } else {
+            1e-4 * diag_scale
+        }
     }
 
     /// Whether EQP steps are kept within [`Sqp::eqp_radius`]: on large problems only (see
@@ -1110,6 +1112,27 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
         Some(1.0)
     }
 
+    /// Whether the filter accepts the trial pair `(theta_t, f_t)` of step length `alpha` from
+    /// the current `(theta, f)`; a step accepted for its violation decrease (not an Armijo
+    /// `f`-step) adds the current point to the filter (Wächter & Biegler 2006, step A-7).
+    fn filter_accepts(
+        &mut self,
+        theta: f64,
+        f: f64,
+        grad_d: f64,
+        alpha: f64,
+        (theta_t, f_t): (f64, f64),
+    ) -> bool {
+        match self.filter.test(theta, f, grad_d, alpha, theta_t, f_t) {
+            Some(Acceptance::Violation) => {
+                self.filter.augment(theta, f);
+                true
+            }
+            Some(Acceptance::Objective) => true,
+            None => false,
+        }
+    }
+
     /// Backtracking filter line search (see [`filter`]; Wächter & Biegler 2006, Algorithm A,
     /// steps ): the full step, then up to [`filter::MAX_SOC`] second-order
     /// corrections if it increased the violation, then halving down to the smallest step
@@ -1142,10 +1165,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
             }
             sp.eval_values(&mut trial);
             let (theta_t, f_t) = (sp.violation_l1(&trial.g), trial.f);
-            if let Some(how) = self.filter.test(theta, f0, grad_d, alpha, theta_t, f_t) {
-                if how == Acceptance::Violation {
-                    self.filter.augment(theta, f0);
-                }
+            if self.filter_accepts(theta, f0, grad_d, alpha, (theta_t, f_t)) {
                 self.accept(trial, step, alpha, old_grad_lag, &x);
                 return Some(alpha);
             }
@@ -1166,10 +1186,7 @@ impl<'s, 'p, P: Problem + ?Sized> Sqp<'s, 'p, P> {
                             t2.f
                         );
                     }
-                    if let Some(how) = self.filter.test(theta, f0, grad_d, 1.0, theta2, t2.f) {
-                        if how == Acceptance::Violation {
-                            self.filter.augment(theta, f0);
-                        }
+                    if self.filter_accepts(theta, f0, grad_d, 1.0, (theta2, t2.f)) {
                         self.accept(t2, &soc, 1.0, old_grad_lag, &x);
                         return Some(1.0);
                     }
